@@ -152,6 +152,8 @@ class FieldReader {
     }
   }
 
+  bool has(const char* key) const { return object_.contains(key); }
+
   void fail(const char* key, const std::string& why) {
     if (!error_) error_ = make_error(what_ + ": field '" + prefix_ + key + "' " + why);
   }
@@ -191,6 +193,14 @@ void read_params(FieldReader f, RenderParams& p) {
   f.read("essFactor", p.ess_factor);
   f.read("adaptive", p.adaptive);
   f.read("shading", p.shading);
+  // Added within version 1: records written before them lack the keys.
+  if (f.has("essGrid")) f.read("essGrid", p.ess_grid);
+  if (f.has("gradients")) {
+    std::string g;
+    f.read("gradients", g);
+    if (auto parsed = parse_gradient_source(g)) p.gradients = *parsed;
+    else f.fail("gradients", "must be auto, central or precomputed");
+  }
   f.read("background", p.background);
   FieldReader l = f.object("lighting");
   l.read("ambient", p.lighting.ambient);

@@ -108,6 +108,15 @@ RenderParams read_params(JsonReader r) {
   p.ess_factor = static_cast<std::uint32_t>(r.uint("essFactor", 1, 4096));
   p.adaptive = r.boolean("adaptive");
   p.shading = r.boolean("shading");
+  // Added after the first release of version 1: optional, defaults as RenderParams.
+  if (r.has("essGrid")) p.ess_grid = r.boolean("essGrid");
+  if (r.has("gradients")) {
+    const std::string g = r.string("gradients", 1, 32);
+    if (r.ok()) {
+      if (auto parsed = parse_gradient_source(g)) p.gradients = *parsed;
+      else r.fail(r.path("gradients"), parsed.error().message);
+    }
+  }
   p.background = read_vec3(r, "background", -kHuge, kHuge);
   JsonReader l = r.object("lighting", {"ambient", "diffuse", "specular", "shininess"});
   p.lighting.ambient = l.number("ambient", -kHuge, kHuge);
@@ -122,7 +131,8 @@ RenderParams read_params(JsonReader r) {
 
 constexpr std::string_view kCameraKeys[] = {"eye", "forward", "up", "fovy"};
 constexpr std::string_view kParamsKeys[] = {"sampleDist", "imageFactor", "ert",     "ertThreshold", "ess",
-                                            "essFactor",  "adaptive",    "shading", "background",   "lighting"};
+                                            "essFactor",  "adaptive",    "shading", "background",   "lighting",
+                                            "essGrid",    "gradients"};
 
 // ---- bodies: to_json and read ---------------------------------------------
 

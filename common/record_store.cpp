@@ -104,7 +104,7 @@ constexpr Column kColumns[] = {
     {"lowres.origin_x", "/lowres/origin/0"}, {"lowres.origin_y", "/lowres/origin/1"},
     {"lowres.width", "/lowres/size/0"}, {"lowres.height", "/lowres/size/1"},
     {"params.sampleDist"}, {"params.imageFactor"}, {"params.ert"}, {"params.ertThreshold"}, {"params.ess"},
-    {"params.essFactor"}, {"params.adaptive"}, {"params.shading"},
+    {"params.essFactor"}, {"params.adaptive"}, {"params.essGrid"}, {"params.gradients"}, {"params.shading"},
     {"params.background.r", "/params/background/0"}, {"params.background.g", "/params/background/1"},
     {"params.background.b", "/params/background/2"},
     {"params.lighting.ambient"}, {"params.lighting.diffuse"}, {"params.lighting.specular"},

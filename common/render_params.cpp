@@ -16,6 +16,22 @@ Status check_range(const char* name, double value, double lo, double hi) {
 }
 }  // namespace
 
+const char* to_string(GradientSource g) {
+  switch (g) {
+    case GradientSource::Auto: return "auto";
+    case GradientSource::Central: return "central";
+    case GradientSource::Precomputed: return "precomputed";
+  }
+  return "auto";
+}
+
+Result<GradientSource> parse_gradient_source(std::string_view text) {
+  for (auto g : {GradientSource::Auto, GradientSource::Central, GradientSource::Precomputed}) {
+    if (text == to_string(g)) return g;
+  }
+  return make_error("gradients = '" + std::string(text) + "' is not one of auto, central, precomputed");
+}
+
 nlohmann::json RenderParams::to_json() const {
   return {{"sampleDist", sample_dist},
           {"imageFactor", image_factor},
@@ -24,6 +40,8 @@ nlohmann::json RenderParams::to_json() const {
           {"ess", ess},
           {"essFactor", ess_factor},
           {"adaptive", adaptive},
+          {"essGrid", ess_grid},
+          {"gradients", to_string(gradients)},
           {"shading", shading},
           {"background", {background.x, background.y, background.z}},
           {"lighting",
@@ -57,6 +75,11 @@ RenderParams reference_params(const RenderParams& base) {
   r.ert = false;
   r.ess = false;
   r.adaptive = false;
+  // The occupancy grid only skips samples whose opacity is exactly 0, so it
+  // leaves the image unchanged (tests/test_display checks this bit for bit)
+  // and stays on; gradients are the paper's central differences.
+  r.ess_grid = true;
+  r.gradients = GradientSource::Central;
   return r;
 }
 

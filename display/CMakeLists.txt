@@ -13,6 +13,8 @@ add_library(voltune_display STATIC
   vk/swapchain.cpp
   shader_variant.cpp
   raycaster.cpp
+  occupancy_grid.cpp
+  gradient_volume.cpp
   gpu_context.cpp
   frame_record.cpp
   util_sampler.cpp

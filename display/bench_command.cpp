@@ -29,7 +29,9 @@ CLI::App* add_bench_command(CLI::App& app, BenchCommandOptions& o) {
   cmd->add_option("--repeat", o.repeat, "Timed frames per variant (after one warm-up)")->capture_default_str()
       ->check(CLI::Range(1u, 1000u));
   cmd->add_option("--variants", o.variants,
-                  "Comma-separated: all, plain, no-shading, no-ert, no-ess, no-adaptive, no-counters, "
+                  "Comma-separated variants, each modifiers joined by '+': all, plain, no-shading, no-ert, "
+                  "no-ess (x n rule), no-adaptive, no-grid (occupancy grid), no-skip (neither), central / "
+                  "pregrad (gradients), paper (x n rule, no grid, central gradients), no-counters, "
                   "no-balance (identity workgroup order)")
       ->capture_default_str();
   cmd->add_option("--json", o.json_out, "Also write the figures as JSON");
@@ -40,37 +42,63 @@ CLI::App* add_bench_command(CLI::App& app, BenchCommandOptions& o) {
 
 namespace {
 
+constexpr const char* kVariantHelp =
+    "all, plain, no-shading, no-ert, no-ess, no-adaptive, no-grid, no-skip, central, pregrad, paper, "
+    "no-counters, no-balance; join with '+'";
+
 struct Variant {
   std::string name;
   RenderParams params;
   RenderOptions options;
 };
 
-Result<Variant> parse_variant(const std::string& name, const RenderParams& base) {
-  Variant v{name, base, {}};
-  if (name == "all") return v;
-  if (name == "plain") {
-    v.params.shading = v.params.ert = v.params.ess = v.params.adaptive = false;
+// One modifier of a variant name; names join modifiers with '+'
+// ("paper+no-shading").
+Status apply_modifier(const std::string& m, Variant& v) {
+  RenderParams& p = v.params;
+  if (m == "all") {
+  } else if (m == "plain") {
+    p.shading = p.ert = p.ess = p.adaptive = p.ess_grid = false;
     v.options.counters = false;
-  } else if (name == "no-shading") {
-    v.params.shading = false;
-  } else if (name == "no-ert") {
-    v.params.ert = false;
-  } else if (name == "no-ess") {
-    v.params.ess = false;
-  } else if (name == "no-adaptive") {
-    v.params.adaptive = false;
-  } else if (name == "no-counters") {
+  } else if (m == "no-shading") {
+    p.shading = false;
+  } else if (m == "no-ert") {
+    p.ert = false;
+  } else if (m == "no-ess") {
+    p.ess = false;
+  } else if (m == "no-adaptive") {
+    p.adaptive = false;
+  } else if (m == "no-grid") {
+    p.ess_grid = false;
+  } else if (m == "no-skip") {
+    p.ess = p.adaptive = p.ess_grid = false;
+  } else if (m == "central") {
+    p.gradients = GradientSource::Central;
+  } else if (m == "pregrad") {
+    p.gradients = GradientSource::Precomputed;
+  } else if (m == "paper") {
+    // The paper's ray caster: x n skipping with backtracking, central differences.
+    p.ess = p.adaptive = true;
+    p.ess_grid = false;
+    p.gradients = GradientSource::Central;
+  } else if (m == "no-counters") {
     v.options.counters = false;
-  } else if (name == "no-balance") {
+  } else if (m == "no-balance") {
     v.options.balance_rows = false;
   } else {
-    return make_error("unknown bench variant '" + name +
-                      "' (all, plain, no-shading, no-ert, no-ess, no-adaptive, no-counters, no-balance)");
+    return make_error("unknown bench variant '" + m + "' (" + std::string(kVariantHelp) + ")");
+  }
+  return ok_status();
+}
+
+Result<Variant> parse_variant(const std::string& name, const RenderParams& base) {
+  Variant v{name, base, {}};
+  std::stringstream parts(name);
+  for (std::string m; std::getline(parts, m, '+');) {
+    if (auto s = apply_modifier(m, v); !s) return s.error();
   }
   return v;
 }
-
 
 }  // namespace
 
@@ -150,23 +178,48 @@ int run_bench_command(const BenchCommandOptions& o) {
                 o.width, o.height, o.camera.c_str(), o.sample_dist, o.image_factor);
     std::printf("# device %s; medians of %u frames, interleaved; ratio = time_ms / first variant's\n\n",
                 (*gpu)->device.info().name.c_str(), o.repeat);
-    std::printf("| variant | compiled as | time_ms | min | max | frame_ms | ratio | samples |\n");
-    std::printf("|---|---|---|---|---|---|---|---|\n");
+    const auto mem = caster.memory_use();
+    const auto mib = [](std::size_t b) { return static_cast<double>(b) / (1024.0 * 1024.0); };
+    std::printf("# memory: volume %.1f MiB, precomputed gradients %.1f MiB (built in %.0f ms), occupancy grid "
+                "%.1f KiB (%zu of %zu bricks empty under this transfer function)\n\n",
+                mib(mem.volume_bytes), mib(mem.gradient_bytes), mem.gradient_build_ms,
+                static_cast<double>(mem.occupancy_bytes) / 1024.0, mem.empty_bricks, mem.bricks);
+    std::printf("| variant | compiled as | time_ms | min | max | frame_ms | ratio | samples | non_empty | "
+                "M samples/s | ns/sample | useful M/s |\n");
+    std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     nlohmann::json out = {{"volume", o.volume}, {"width", o.width}, {"height", o.height},
                           {"camera", o.camera}, {"device", (*gpu)->device.info().name},
-                          {"repeat", o.repeat}, {"variants", nlohmann::json::array()}};
+                          {"repeat", o.repeat}, {"variants", nlohmann::json::array()},
+                          {"memory", {{"volume_bytes", mem.volume_bytes}, {"gradient_bytes", mem.gradient_bytes},
+                                      {"gradient_build_ms", mem.gradient_build_ms},
+                                      {"occupancy_bytes", mem.occupancy_bytes}, {"bricks", mem.bricks},
+                                      {"empty_bricks", mem.empty_bricks}}}};
     const double first = median(time_ms[0]);
     for (std::size_t i = 0; i < variants.size(); ++i) {
       const double t = median(time_ms[i]);
       const double mn = *std::min_element(time_ms[i].begin(), time_ms[i].end());
       const double mx = *std::max_element(time_ms[i].begin(), time_ms[i].end());
       const std::string samples = counters[i] ? std::to_string(counters[i]->samples) : "-";
-      std::printf("| %s | %s | %.1f | %.1f | %.1f | %.1f | %.3f | %s |\n", variants[i].name.c_str(),
-                  compiled[i].c_str(), t, mn, mx, median(frame_ms[i]), t / first, samples.c_str());
+      const std::string non_empty = counters[i] ? std::to_string(counters[i]->non_empty) : "-";
+      // Rates from this variant's counters (the samples it really took) over its own time.
+      char rate[32] = "-", ns[32] = "-", useful[32] = "-";
+      if (counters[i] && counters[i]->samples > 0 && t > 0.0) {
+        const auto n = static_cast<double>(counters[i]->samples);
+        std::snprintf(rate, sizeof rate, "%.1f", n / (t * 1e3));
+        std::snprintf(ns, sizeof ns, "%.2f", t * 1e6 / n);
+        std::snprintf(useful, sizeof useful, "%.1f", static_cast<double>(counters[i]->non_empty) / (t * 1e3));
+      }
+      std::printf("| %s | %s | %.1f | %.1f | %.1f | %.1f | %.3f | %s | %s | %s | %s | %s |\n",
+                  variants[i].name.c_str(), compiled[i].c_str(), t, mn, mx, median(frame_ms[i]), t / first,
+                  samples.c_str(), non_empty.c_str(), rate, ns, useful);
       out["variants"].push_back({{"name", variants[i].name}, {"compiled", compiled[i]},
                                  {"time_ms", t}, {"time_ms_min", mn}, {"time_ms_max", mx},
                                  {"frame_ms", median(frame_ms[i])}, {"ratio", t / first},
-                                 {"samples", counters[i] ? nlohmann::json(counters[i]->samples) : nlohmann::json()}});
+                                 {"samples", counters[i] ? nlohmann::json(counters[i]->samples) : nlohmann::json()},
+                                 {"non_empty", counters[i] ? nlohmann::json(counters[i]->non_empty) : nlohmann::json()}});
+      // Every timed frame, in order, so runs can be pooled (scripts/bench-vs-vtk.py).
+      out["variants"].back()["time_ms_frames"] = time_ms[i];
+      out["variants"].back()["frame_ms_frames"] = frame_ms[i];
     }
     if (o.json_out) std::ofstream(*o.json_out) << out.dump(2) << "\n";
     return 0;

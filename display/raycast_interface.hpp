@@ -13,6 +13,8 @@ inline constexpr std::uint32_t kTransferFunction = 2;
 inline constexpr std::uint32_t kLowRes = 3;
 inline constexpr std::uint32_t kCounters = 4;
 inline constexpr std::uint32_t kOutput = 5;
+inline constexpr std::uint32_t kOccupancy = 6;
+inline constexpr std::uint32_t kGradient = 7;
 }  // namespace binding
 
 struct alignas(16) Float4 { float x = 0, y = 0, z = 0, w = 0; };
@@ -25,8 +27,13 @@ struct FrameUniforms {
   Float4 background, lighting, value_map, march;
   UInt4 grid, lowres, tile, misc;
   UInt4 blend;
+  Float4 brick_map;
+  UInt4 bricks;
+  Float4 gradient_map;
 };
-static_assert(sizeof(FrameUniforms) == 18 * 16);
+static_assert(sizeof(FrameUniforms) == 21 * 16);
+static_assert(offsetof(FrameUniforms, brick_map) == 18 * 16);
+static_assert(offsetof(FrameUniforms, gradient_map) == 20 * 16);
 static_assert(offsetof(FrameUniforms, march) == 12 * 16);
 static_assert(offsetof(FrameUniforms, grid) == 13 * 16);
 static_assert(offsetof(FrameUniforms, misc) == 16 * 16);
@@ -50,6 +57,8 @@ inline constexpr std::uint32_t kErt = 1;
 inline constexpr std::uint32_t kEss = 2;
 inline constexpr std::uint32_t kAdaptive = 3;
 inline constexpr std::uint32_t kCounters = 4;
+inline constexpr std::uint32_t kGrid = 5;
+inline constexpr std::uint32_t kPregrad = 6;
 }  // namespace spec
 
 inline constexpr std::uint32_t kTransferFunctionSize = 1024;

@@ -12,6 +12,7 @@
 #include <voltune/shader_registry.hpp>
 
 #include "display/counter_bounds.hpp"
+#include "display/gradient_volume.hpp"
 #include "display/vk/check.hpp"
 
 namespace voltune {
@@ -24,6 +25,8 @@ constexpr vk::BindingDecl kBindings[] = {
     {binding::kTransferFunction, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, "transfer_function"},
     {binding::kLowRes, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, "lowres"},
     {binding::kCounters, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, "counters"},
+    {binding::kOccupancy, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, "occupancy"},
+    {binding::kGradient, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, "gradient"},
 };
 constexpr vk::BindingDecl kUpscaleBindings[] = {
     {binding::kFrame, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, "frame"},
@@ -77,7 +80,9 @@ std::uint64_t fingerprint(const Volume& v) {
 RayCaster::RayCaster(vk::Device& device)
     : device_(device),
       raycast_(device, shaders::shader_spirv(shaders::ShaderId::raycast), kBindings,
-               {spec::kShading, spec::kErt, spec::kEss, spec::kAdaptive, spec::kCounters}, 0, "raycast"),
+               {spec::kShading, spec::kErt, spec::kEss, spec::kAdaptive, spec::kCounters, spec::kGrid,
+                spec::kPregrad},
+               0, "raycast"),
       upscale_(device, shaders::shader_spirv(shaders::ShaderId::upscale), kUpscaleBindings, {}, 0, "upscale"),
       commands_(device, "raycaster.frame"),
       timestamps_(device, kQueryCount, "raycaster.timestamps"),
@@ -93,6 +98,53 @@ RayCaster::RayCaster(vk::Device& device)
   raycast_.bind_buffer(binding::kFrame, uniforms_.get());
   raycast_.bind_buffer(binding::kCounters, counters_.get());
   upscale_.bind_buffer(binding::kFrame, uniforms_.get());
+  // Until a volume and transfer function arrive: one occupied brick and a
+  // 1-texel gradient texture, so every binding is valid.
+  placeholder_image_ = vk::create_image(device, {VK_IMAGE_TYPE_3D, VK_FORMAT_R8G8B8A8_UNORM, {1, 1, 1},
+                                                 VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT,
+                                                 "raycaster.placeholder_gradient"});
+  const std::byte zero[4] = {};
+  vk::upload_image(device, placeholder_image_, zero);
+  raycast_.bind_image(binding::kGradient, placeholder_image_.view(), linear_sampler_.get());
+  brick_ranges_.bricks = {1, 1, 1};
+  brick_ranges_.min = {0.0f};
+  brick_ranges_.max = {1.0f};
+  upload_occupancy();
+}
+
+std::size_t RayCaster::gradient_budget() const { return device_.info().device_local_bytes / 4; }
+
+void RayCaster::upload_occupancy() {
+  std::vector<std::uint32_t> occupied(brick_ranges_.count(), 1u);
+  if (tf_) occupied = classify_bricks(brick_ranges_, tf_->bake(kTransferFunctionSize));
+  const VkDeviceSize bytes = std::max<std::size_t>(occupied.size(), 1) * sizeof(std::uint32_t);
+  if (occupancy_.size() < bytes) {
+    device_.wait_idle();
+    occupancy_ = vk::create_buffer(device_, {bytes, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, vk::MemoryDomain::Upload,
+                                             "raycaster.occupancy"});
+    raycast_.bind_buffer(binding::kOccupancy, occupancy_.get());
+  }
+  std::memcpy(occupancy_.mapped(), occupied.data(), occupied.size() * sizeof(std::uint32_t));
+  occupancy_.flush();
+  memory_.occupancy_bytes = occupied.size() * sizeof(std::uint32_t);
+  memory_.bricks = occupied.size();
+  memory_.empty_bricks = static_cast<std::size_t>(std::count(occupied.begin(), occupied.end(), 0u));
+}
+
+void RayCaster::ensure_gradients() {
+  if (gradient_image_) return;
+  const Volume& vol = *volume_meta_;
+  const PackedGradients g = build_packed_gradients(vol, normalised_floats_);
+  device_.wait_idle();
+  gradient_image_ = vk::create_image(device_, {VK_IMAGE_TYPE_3D, g.format, {vol.dims[0], vol.dims[1], vol.dims[2]},
+                                               VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT,
+                                               "gradients " + vol.description});
+  vk::upload_image(device_, gradient_image_, g.texels);
+  raycast_.bind_image(binding::kGradient, gradient_image_.view(), linear_sampler_.get());
+  gradient_scale_ = g.scale;
+  gradient_bias_ = g.bias;
+  memory_.gradient_bytes = g.texels.size();
+  memory_.gradient_build_ms = g.build_ms;
 }
 
 Status RayCaster::set_volume(const Volume& volume) {
@@ -152,15 +204,22 @@ Status RayCaster::set_volume(const Volume& volume) {
   }
   raycast_.bind_image(binding::kVolume, volume_image_.view(), linear_sampler_.get());
   volume_fingerprint_ = fingerprint(volume);
+  brick_ranges_ = compute_brick_ranges(volume, normalised);
+  gradient_image_ = {};
+  raycast_.bind_image(binding::kGradient, placeholder_image_.view(), linear_sampler_.get());
+  memory_ = {};
+  memory_.volume_bytes = volume.voxel_count() * voxel_size(volume.type);
+  normalised_floats_ = std::move(normalised);
+  // The voxels stay on the host: precomputed gradients are built from them
+  // on the first frame that asks for them.
   Volume meta = volume;
-  meta.voxels.clear();
-  meta.voxels.shrink_to_fit();
   if (volume.type == VoxelType::Float32) {
     // The texels are normalised already (a constant volume to 0 everywhere).
     meta.value_min = 0.0;
     meta.value_max = 1.0;
   }
   volume_meta_ = std::move(meta);
+  upload_occupancy();
   return ok_status();
 }
 
@@ -174,6 +233,7 @@ void RayCaster::set_transfer_function(const TransferFunction& tf) {
   vk::upload_image(device_, tf_image_, std::as_bytes(std::span(table)));
   raycast_.bind_image(binding::kTransferFunction, tf_image_.view(), linear_sampler_.get());
   tf_ = tf;
+  upload_occupancy();
 }
 
 ImageRGBA8 RayCaster::read_shown_image() const {
@@ -241,6 +301,11 @@ FrameUniforms RayCaster::make_uniforms(const Camera& camera, const TileView& vie
   u.tile = {view.tile.x, view.tile.y, view.tile.width, view.tile.height};
   u.misc = {p.ess_factor, options.balance_rows ? row_stride(groups(grid.height)) : 1u, 0, 0};
   u.blend = {options.blend.left, options.blend.right, options.blend.top, options.blend.bottom};
+  const auto b = static_cast<float>(kBrickSize);
+  u.brick_map = {static_cast<float>(vol.dims[0]) / b, static_cast<float>(vol.dims[1]) / b,
+                 static_cast<float>(vol.dims[2]) / b, 0.5f / b};
+  u.bricks = {brick_ranges_.bricks[0], brick_ranges_.bricks[1], brick_ranges_.bricks[2], 0};
+  u.gradient_map = {gradient_scale_, gradient_bias_, 0.0f, 0.0f};
   return u;
 }
 
@@ -268,7 +333,8 @@ Result<FrameResult> RayCaster::render(const Camera& camera, const TileView& view
   };
   FrameResult result;
   result.timings.start_ns = monotonic_now_ns();
-  result.variant = choose_variant(params, *tf_, options.counters);
+  result.variant = choose_variant(params, *tf_,
+                                  {options.counters, packed_gradient_bytes(*volume_meta_), gradient_budget()});
   result.grid = grid;
   const ShaderVariant& v = result.variant.variant;
   const std::size_t lowres_samples = std::size_t{result.grid.width} * result.grid.height;
@@ -280,11 +346,12 @@ Result<FrameResult> RayCaster::render(const Camera& camera, const TileView& view
       options.blend.top + options.blend.bottom > view.tile.height) {
     return make_error("blend ramps are wider than the tile");
   }
+  if (v.pregrad) ensure_gradients();  // once per volume; its time counts into this frame
   const FrameUniforms u = make_uniforms(camera, view, params, result.grid, options);
   std::memcpy(uniforms_.mapped(), &u, sizeof(u));
   uniforms_.flush();
 
-  VkPipeline raycast = raycast_.pipeline({v.shading, v.ert, v.ess, v.adaptive, v.counters});
+  VkPipeline raycast = raycast_.pipeline({v.shading, v.ert, v.ess, v.adaptive, v.counters, v.grid, v.pregrad});
   VkPipeline upscale = upscale_.pipeline({});
 
   VkCommandBuffer cmd = commands_.begin();

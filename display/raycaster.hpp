@@ -17,6 +17,7 @@
 #include "common/volume.hpp"
 #include "display/raycast_interface.hpp"
 #include "display/gpu_clock.hpp"
+#include "display/occupancy_grid.hpp"
 #include "display/shader_variant.hpp"
 #include "display/util_sampler.hpp"
 #include "display/vk/buffer.hpp"
@@ -91,11 +92,25 @@ class RayCaster {
   std::uint64_t volume_fingerprint() const { return volume_fingerprint_; }
   std::size_t pipelines_created() const { return raycast_.pipelines_created(); }
 
+  // Memory of what the ray caster holds for the volume (for benchmarks).
+  struct MemoryUse {
+    std::size_t volume_bytes = 0;      // the scalar texture
+    std::size_t gradient_bytes = 0;    // the precomputed-gradient texture, 0 until built
+    std::size_t occupancy_bytes = 0;   // the occupancy grid
+    std::size_t bricks = 0, empty_bricks = 0;  // under the current transfer function
+    double gradient_build_ms = 0.0;    // host time to compute the gradients
+  };
+  MemoryUse memory_use() const { return memory_; }
+  // The most the precomputed gradients may take: a quarter of device memory.
+  std::size_t gradient_budget() const;
+
  private:
   void ensure_frame_buffers(std::size_t lowres_samples, std::size_t tile_pixels);
   FrameUniforms make_uniforms(const Camera& camera, const TileView& view, const RenderParams& params,
                               const LowResGrid& grid, const RenderOptions& options) const;
   std::uint32_t row_stride(std::uint32_t groups_y) const;
+  void upload_occupancy();
+  void ensure_gradients();
 
   vk::Device& device_;
   vk::ComputeProgram raycast_;
@@ -105,13 +120,20 @@ class RayCaster {
   vk::Sampler linear_sampler_;
   vk::Image volume_image_;
   vk::Image tf_image_;
+  vk::Image gradient_image_;   // built on the first frame that uses it
+  vk::Image placeholder_image_;  // bound to unused texture slots (validation wants every slot written)
+  vk::Buffer occupancy_;
+  BrickRanges brick_ranges_;
+  std::vector<float> normalised_floats_;  // Float32 volumes: the texels as uploaded
+  float gradient_scale_ = 1.0f, gradient_bias_ = 0.0f;
+  MemoryUse memory_;
   vk::Buffer uniforms_;
   vk::Buffer counters_;
   vk::Buffer lowres_;
   vk::Buffer output_;
   std::unique_ptr<UtilSampler> util_;
   GpuClock clock_;
-  std::optional<Volume> volume_meta_;  // dims, spacing and value map (voxels dropped)
+  std::optional<Volume> volume_meta_;  // the volume (voxels kept for the gradients)
   std::uint64_t volume_fingerprint_ = 0;
   VkDeviceSize shown_offset_ = 0;
   std::uint32_t last_width_ = 0, last_height_ = 0;

@@ -1,5 +1,7 @@
 #include "display/shader_variant.hpp"
 
+#include <cstdio>
+
 namespace voltune {
 
 std::string ShaderVariant::name() const {
@@ -10,24 +12,42 @@ std::string ShaderVariant::name() const {
     n += effect;
   };
   add(shading, "shading");
+  add(pregrad, "pregrad");
   add(ert, "ert");
   add(ess, "ess");
   add(adaptive, "adaptive");
+  add(grid, "grid");
   add(counters, "counters");
   return n.empty() ? "plain" : n;
 }
 
-VariantChoice choose_variant(const RenderParams& params, const TransferFunction& tf, bool counters) {
+namespace {
+std::string mib(std::size_t bytes) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.1f MiB", static_cast<double>(bytes) / (1024.0 * 1024.0));
+  return text;
+}
+}  // namespace
+
+VariantChoice choose_variant(const RenderParams& params, const TransferFunction& tf, const VariantContext& context) {
   VariantChoice c;
   ShaderVariant& v = c.variant;
   v.shading = params.shading;
   v.ert = params.ert;
   v.ess = params.ess;
   v.adaptive = params.ess && params.adaptive;
-  v.counters = counters;
+  v.counters = context.counters;
+  v.grid = params.ess_grid;
+  const bool fits = context.gradient_bytes > 0 && context.gradient_bytes <= context.gradient_budget;
+  v.pregrad = params.shading && params.gradients != GradientSource::Central && fits;
+  if (params.shading && params.gradients == GradientSource::Precomputed && !fits) {
+    c.notes.push_back("central gradients: precomputed ones need " + mib(context.gradient_bytes) +
+                      ", over the budget of " + mib(context.gradient_budget));
+  }
   const bool invisible = tf.max_opacity() <= 0.0;
   if (invisible && v.shading) {
     v.shading = false;
+    v.pregrad = false;
     c.notes.push_back("shading off: the transfer function is fully transparent");
   }
   if (invisible && v.ert) {
@@ -38,6 +58,10 @@ VariantChoice choose_variant(const RenderParams& params, const TransferFunction&
     v.ess = false;
     v.adaptive = false;
     c.notes.push_back("ESS off: the transfer function has no transparent range to skip");
+  }
+  if (v.grid && !tf.has_transparent_range()) {
+    v.grid = false;
+    c.notes.push_back("occupancy grid off: the transfer function has no transparent range to skip");
   }
   return c;
 }

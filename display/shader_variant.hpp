@@ -2,6 +2,7 @@
 // Which compiled variant of the ray caster runs: the effects the parameters
 // ask for, minus those the scene makes pointless (which is always safe: the
 // image does not change).
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -16,7 +17,9 @@ struct ShaderVariant {
   bool ess = true;
   bool adaptive = true;
   bool counters = true;
-  // e.g. "shading+ert+ess+adaptive+counters", or "plain" with none.
+  bool grid = true;      // occupancy-grid skipping
+  bool pregrad = false;  // precomputed gradients (only with shading)
+  // e.g. "shading+pregrad+ert+ess+adaptive+grid+counters", or "plain" with none.
   std::string name() const;
   bool operator==(const ShaderVariant&) const = default;
 };
@@ -26,6 +29,13 @@ struct VariantChoice {
   std::vector<std::string> notes;  // why an effect was left out
 };
 
-VariantChoice choose_variant(const RenderParams& params, const TransferFunction& tf, bool counters);
+// What the scene offers beyond the parameters.
+struct VariantContext {
+  bool counters = true;
+  std::size_t gradient_bytes = 0;   // the precomputed-gradient texture of this volume
+  std::size_t gradient_budget = 0;  // the most it may take (a share of device memory)
+};
+
+VariantChoice choose_variant(const RenderParams& params, const TransferFunction& tf, const VariantContext& context);
 
 }  // namespace voltune

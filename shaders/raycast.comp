@@ -2,9 +2,11 @@
 // The ray caster: one invocation per low-resolution sample of the tile.
 // Front-to-back compositing of midpoint samples of equal segments (the last
 // one shorter) with opacity correction, optional Blinn-Phong shading, early
-// ray termination, empty-space skipping with adaptive backtracking and
-// counters. Each optional effect is a specialization constant, so a variant
-// that does not need it carries none of its cost.
+// ray termination, empty-space skipping with adaptive backtracking (the
+// paper's x n rule), skipping of empty bricks (occupancy grid), precomputed
+// gradients and counters. Each optional effect is a specialization constant,
+// so a variant that does not need it carries none of its cost (on llvmpipe a
+// runtime `if` costs as much as the work it guards: docs/performance.md).
 #extension GL_GOOGLE_include_directive : require
 #extension GL_KHR_shader_subgroup_basic : require
 #extension GL_KHR_shader_subgroup_arithmetic : require
@@ -20,10 +22,16 @@ layout(constant_id = 1) const bool kErt = true;
 layout(constant_id = 2) const bool kEss = true;
 layout(constant_id = 3) const bool kAdaptive = true;
 layout(constant_id = 4) const bool kCounters = true;
+layout(constant_id = 5) const bool kGrid = true;     // occupancy-grid skipping
+layout(constant_id = 6) const bool kPregrad = false; // value + gradient from one RGBA fetch
 
 layout(set = 0, binding = BINDING_VOLUME) uniform sampler3D volume_tex;
 layout(set = 0, binding = BINDING_TF) uniform sampler1D tf_tex;
 layout(std430, set = 0, binding = BINDING_LOWRES) writeonly buffer LowRes { vec4 lowres_colour[]; };
+// 1 where a brick may hold a sample with opacity > 0 (display/occupancy_grid.hpp).
+layout(std430, set = 0, binding = BINDING_OCCUPANCY) readonly buffer Occupancy { uint brick_occupied[]; };
+// rgb: central differences at the voxels, a: the value (display/gradient_volume.hpp).
+layout(set = 0, binding = BINDING_GRADIENT) uniform sampler3D gradient_tex;
 
 float normalised_value(vec3 tc) {
   return clamp(texture(volume_tex, tc).r * frame.value_map.x + frame.value_map.y, 0.0, 1.0);
@@ -110,13 +118,45 @@ void main() {
         bool skipped = false;    // the previous advance jumped over segments
         uint walk_until = 0u;    // after backtracking: no skipping before this segment
         bool stopped = false;    // ended by ERT
+        // The ray in occupancy-brick coordinates: q(t) = q_origin + t q_dir.
+        const vec3 tc_origin = (origin - frame.box_min.xyz) * frame.inv_extent.xyz;
+        const vec3 q_origin = tc_origin * frame.brick_map.xyz - frame.brick_map.w;
+        const vec3 q_dir = dir * frame.inv_extent.xyz * frame.brick_map.xyz;
+        const vec3 q_inv = mix(1.0 / q_dir, vec3(1.0e30), lessThan(abs(q_dir), vec3(1.0e-20)));
         while (s < n) {
           ++iterations;
           const float seg_start = float(s) * step;
           const float seg_len = (s + 1u == n) ? max(len - seg_start, 0.0) : step;
           const float t = t0 + seg_start + 0.5 * seg_len;
           const vec3 tc = (origin + t * dir - frame.box_min.xyz) * frame.inv_extent.xyz;
-          const float v = normalised_value(tc);
+          if (kGrid) {
+            // An empty brick: jump to the first segment whose midpoint is
+            // past the ray's exit from it (at least one segment on).
+            const vec3 q = q_origin + t * q_dir;
+            const ivec3 b = clamp(ivec3(floor(q)), ivec3(0), ivec3(frame.bricks.xyz) - 1);
+            if (brick_occupied[(uint(b.z) * frame.bricks.y + uint(b.y)) * frame.bricks.x + uint(b.x)] == 0u) {
+              // First and last bricks reach past the volume (clamp-to-edge samples).
+              const vec3 lo = mix(vec3(b), vec3(-1.0e30), equal(b, ivec3(0)));
+              const vec3 hi = mix(vec3(b + 1), vec3(1.0e30), equal(b, ivec3(frame.bricks.xyz) - 1));
+              const vec3 ta = (lo - q_origin) * q_inv;
+              const vec3 tb = (hi - q_origin) * q_inv;
+              const vec3 te = max(ta, tb);
+              const float t_exit = min(te.x, min(te.y, te.z));
+              const float after = ceil((t_exit - t0) / step - 0.5);
+              previous = s;
+              skipped = false;
+              s = after >= float(n) ? n : max(s + 1u, uint(max(after, 0.0)));
+              continue;
+            }
+          }
+          vec4 packed;
+          float v;
+          if (kPregrad) {
+            packed = texture(gradient_tex, tc);
+            v = clamp(packed.a * frame.value_map.x + frame.value_map.y, 0.0, 1.0);
+          } else {
+            v = normalised_value(tc);
+          }
           const vec4 tf = transfer(v);
           ++samples;
           if (tf.a > 0.0) {
@@ -132,7 +172,11 @@ void main() {
             // alpha' = 1 - (1 - alpha)^(seg_len / reference step); exact for alpha = 1.
             const float a = tf.a >= 1.0 ? 1.0 : 1.0 - exp2(log2(1.0 - tf.a) * seg_len * frame.march.y);
             vec3 c = tf.rgb;
-            if (kShading) c = shade(c, gradient(tc), dir);
+            if (kShading) {
+              const vec3 g = kPregrad ? (packed.rgb * frame.gradient_map.x + frame.gradient_map.y) * frame.grad_scale.xyz
+                                      : gradient(tc);
+              c = shade(c, g, dir);
+            }
             colour += (1.0 - opacity) * a * c;
             opacity += (1.0 - opacity) * a;
             if (kErt && opacity >= frame.march.z) {

@@ -10,6 +10,8 @@
 #define BINDING_LOWRES 3
 #define BINDING_COUNTERS 4
 #define BINDING_OUTPUT 5
+#define BINDING_OCCUPANCY 6
+#define BINDING_GRADIENT 7
 
 layout(std140, set = 0, binding = BINDING_FRAME) uniform Frame {
   vec4 eye;           // xyz: camera position (world)
@@ -30,6 +32,9 @@ layout(std140, set = 0, binding = BINDING_FRAME) uniform Frame {
   uvec4 tile;         // xy tile origin (wall px), zw tile size (px)
   uvec4 misc;         // x ESS factor, y workgroup row stride (load balance), zw unused
   uvec4 blend;        // edge-blend ramp widths inside the tile: left, right, top, bottom (px)
+  vec4 brick_map;     // xyz: voxels per axis / brick size, w: 0.5 / brick size (tc -> brick coordinates)
+  uvec4 bricks;       // xyz: bricks per axis of the occupancy grid
+  vec4 gradient_map;  // x scale, y bias: stored gradient channel -> central difference (normalised)
 } frame;
 
 // Exact 64-bit counters of one frame (see docs/metrics.md).

@@ -1,5 +1,6 @@
 #include "display/vk/device.hpp"
 
+#include <algorithm>
 #include <cstring>
 #include <utility>
 #include <vector>
@@ -125,6 +126,11 @@ Result<Device> Device::create(const Instance& instance, const DeviceOptions& opt
   d.info_.timestamp_valid_bits = families[d.queue_family_].timestampValidBits;
   d.info_.max_image_dimension_3d = p2.properties.limits.maxImageDimension3D;
   vkGetPhysicalDeviceMemoryProperties(d.physical_, &d.memory_);
+  for (std::uint32_t h = 0; h < d.memory_.memoryHeapCount; ++h) {
+    if (d.memory_.memoryHeaps[h].flags & VK_MEMORY_HEAP_DEVICE_LOCAL_BIT) {
+      d.info_.device_local_bytes = std::max<std::uint64_t>(d.info_.device_local_bytes, d.memory_.memoryHeaps[h].size);
+    }
+  }
 
   std::vector<const char*> extensions;
   if (options.present_surface != VK_NULL_HANDLE) {

@@ -35,6 +35,7 @@ struct DeviceInfo {
   bool calibrated_timestamps = false;      // VK_EXT_calibrated_timestamps enabled
   bool calibrated_monotonic = false;       // ... and it offers CLOCK_MONOTONIC
   bool can_present = false;                // created for a surface (swapchain enabled)
+  std::uint64_t device_local_bytes = 0;    // size of the largest device-local memory heap
 };
 
 struct DeviceOptions {

@@ -100,7 +100,7 @@ TEST_CASE("Counters match a constant-opacity cube counted by hand", "[display.co
   INFO("ambiguous rays " << e.ambiguous << ", rays " << c.rays << " vs " << e.rays << ", samples " << c.samples
                          << " vs " << e.samples << ", ert " << c.ert_rays << " vs " << e.ert << ", td " << c.td
                          << " vs " << e.td);
-  CHECK(r.variant.variant.name() == "shading+ert+counters");  // nothing to skip in a constant medium
+  CHECK(r.variant.variant.name() == "shading+pregrad+ert+counters");  // nothing to skip in a constant medium
   CHECK(e.ert > 100);
   CHECK(e.rays < std::uint64_t{w} * h);  // the cube does not fill the view
   CHECK(std::llabs(static_cast<long long>(c.rays - e.rays)) <= static_cast<long long>(e.ambiguous));
@@ -136,12 +136,22 @@ TEST_CASE("A transparent view counts rays and samples but nothing non-empty", "[
   RayCaster& caster = caster_with(vol, constant_tf(0.0));
   RenderParams p;
   p.ess = false;
+  p.ess_grid = false;
   const FrameResult r = render_or_fail(caster, orbit_camera(centred_box(vol.extent()), 0, 0, 0.01),
                                        whole_image(16, 16), p);
   CHECK(r.counters->rays == 256);
   CHECK(r.counters->samples >= 256);
   CHECK(r.counters->non_empty == 0);
   CHECK(r.counters->ert_rays == 0);
+  SECTION("the occupancy grid skips every brick of it: no samples at all") {
+    p.ess_grid = true;
+    const FrameResult g = render_or_fail(caster, orbit_camera(centred_box(vol.extent()), 0, 0, 0.01),
+                                         whole_image(16, 16), p);
+    CHECK(g.counters->rays == 256);
+    CHECK(g.counters->samples == 0);
+    CHECK(g.counters->iterations >= 256);  // each ray still looks at its brick
+    CHECK(g.image == r.image);
+  }
   REQUIRE_NO_VALIDATION_MESSAGES();
 }
 

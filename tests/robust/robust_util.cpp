@@ -43,6 +43,8 @@ RenderParams plain(bool shading) {
   RenderParams p;
   p.ert = false;
   p.ess = false;
+  p.ess_grid = false;
+  p.gradients = GradientSource::Central;  // the oracle's gradients
   p.shading = shading;
   return p;
 }
@@ -127,7 +129,14 @@ Run run(const Volume& vol, const TransferFunction& tf, const Camera& cam, const 
   Run r;
   r.what = what + (use_table ? " (TF table)" : " (exact TF)");
   r.optimised = optimisations.ert_threshold.has_value() || optimisations.ess_factor > 0;
-  r.gpu = render_or_fail(caster_with(vol, tf), cam, view, params, options);
+  // The oracle is the paper's ray caster: central differences of the
+  // trilinear field and no occupancy grid (whose counters it does not
+  // model). Both levers are checked against the paper's path on the GPU in
+  // tests/display/test_levers.cpp (the grid bit for bit, hard views included).
+  RenderParams gpu_params = params;
+  if (gpu_params.gradients == GradientSource::Auto) gpu_params.gradients = GradientSource::Central;
+  gpu_params.ess_grid = false;
+  r.gpu = render_or_fail(caster_with(vol, tf), cam, view, gpu_params, options);
   oracle::OracleOptions o;
   o.use_table = use_table;
   o.optimisations = optimisations;

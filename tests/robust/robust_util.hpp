@@ -45,7 +45,8 @@ bool report_enabled();
 bool exact_float_filter();
 
 Camera orbit(const Volume& v, double az, double el, double dist = 1.0);
-// ERT and ESS off (the oracle's plain integral), shading as asked.
+// ERT, ESS and the occupancy grid off, central-difference gradients (the
+// oracle's plain integral), shading as asked.
 RenderParams plain(bool shading);
 // The same normalised field stored as float32 texels with range [0, 1].
 Volume float_copy(const Volume& v);

@@ -192,8 +192,9 @@ TEST_CASE("Huge steps: sampleDist larger than the volume takes one sample over t
       compare_all(vol, grey, cam, view, p, "sphere sampleDist " + std::to_string(int(dist)),
                   Unorm8Tolerance{8, 52.0, 0.9995});
       // One segment: ERT has nothing left to stop, ESS nothing to skip.
-      RenderParams all;
+      RenderParams all;  // the occupancy grid on too: it never changes an image
       all.sample_dist = dist;
+      all.gradients = GradientSource::Central;
       const FrameResult a = render_or_fail(caster_with(vol, grey), cam, view, p);
       const FrameResult b = render_or_fail(caster_with(vol, grey), cam, view, all);
       CHECK(a.image == b.image);
