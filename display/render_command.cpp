@@ -52,6 +52,9 @@ CLI::App* add_render_command(CLI::App& app, RenderCommandOptions& o) {
       ->capture_default_str();
   cmd->add_flag("--no-ess", o.no_ess, "Disable empty-space skipping");
   cmd->add_flag("--no-adaptive", o.no_adaptive, "Disable backtracking after a skip");
+  cmd->add_flag("--no-grid", o.no_grid, "Disable skipping of empty bricks (occupancy grid)");
+  cmd->add_option("--gradients", o.gradients, "Shading gradients: auto | central | precomputed")
+      ->capture_default_str();
   cmd->add_flag("--no-shading", o.no_shading, "Disable Blinn-Phong shading");
   cmd->add_flag("--no-counters", o.no_counters, "Compile the metric counters out");
   cmd->add_option("--background", o.background, "Background colour R,G,B in [0, 1] (default 0,0,0)");
@@ -121,6 +124,8 @@ RenderParams render_params(const RenderCommandOptions& o) {
   if (o.no_ert) p.ert = false;
   if (o.no_ess) p.ess = false;
   if (o.no_adaptive) p.adaptive = false;
+  if (o.no_grid) p.ess_grid = false;
+  p.gradients = require(parse_gradient_source(o.gradients));
   if (o.no_shading) p.shading = false;
   if (o.background) {
     const auto c = require(parse_doubles(*o.background, ',', 3, "--background"));

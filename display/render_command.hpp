@@ -25,6 +25,8 @@ struct RenderCommandOptions {
   std::string camera = "orbit:30,20";
   RenderParams params;
   bool no_ert = false, no_ess = false, no_adaptive = false, no_shading = false, no_counters = false;
+  bool no_grid = false;
+  std::string gradients = "auto";
   std::optional<std::string> background;  // R,G,B
   std::uint32_t repeat = 0;
   std::string out = "out/render.png";

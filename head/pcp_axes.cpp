@@ -40,6 +40,13 @@ constexpr std::array<AxisDef, kAxisCount> kDefs{{
      [](const R& r, std::size_t) -> std::optional<double> { return toggle(r.params.adaptive); }},
     {AxisId::Shading, "shading", "shading", "", K::Toggle,
      [](const R& r, std::size_t) -> std::optional<double> { return toggle(r.params.shading); }},
+    {AxisId::EssGrid, "essGrid", "essGrid", "", K::Toggle,
+     [](const R& r, std::size_t) -> std::optional<double> { return toggle(r.params.ess_grid); }},
+    // What ran, not what was asked ("auto" resolves per scene): from the variant.
+    {AxisId::Pregrad, "pregrad", "pregrad", "", K::Toggle,
+     [](const R& r, std::size_t) -> std::optional<double> {
+       return toggle(r.variant.find("pregrad") != std::string::npos);
+     }},
     {AxisId::Util, "util", "util", "%", K::Continuous,
      [](const R& r, std::size_t) { return r.util; }},
     {AxisId::Samples, "samples", "samples", "", K::Continuous,

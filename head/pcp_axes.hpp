@@ -40,6 +40,8 @@ enum class AxisId : std::uint8_t {
   EssFactor,
   Adaptive,
   Shading,
+  EssGrid,
+  Pregrad,
   // cost
   Util,
   Samples,

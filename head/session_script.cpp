@@ -58,6 +58,13 @@ Result<RenderParams> apply_params(const RenderParams& base, const nlohmann::json
     else if (key == "ess") s = flag(p.ess);
     else if (key == "adaptive") s = flag(p.adaptive);
     else if (key == "shading") s = flag(p.shading);
+    else if (key == "essGrid") s = flag(p.ess_grid);
+    else if (key == "gradients") {
+      if (!v.is_string()) return make_error(at + ": must be \"auto\", \"central\" or \"precomputed\"");
+      auto g = parse_gradient_source(v.get<std::string>());
+      if (!g) return make_error(at + ": " + g.error().message);
+      p.gradients = *g;
+    }
     else if (key == "essFactor") {
       if (!v.is_number_unsigned()) return make_error(at + ": must be a whole number >= 1");
       p.ess_factor = static_cast<std::uint32_t>(std::min<std::uint64_t>(v.get<std::uint64_t>(), 1u << 20));
@@ -68,7 +75,7 @@ Result<RenderParams> apply_params(const RenderParams& base, const nlohmann::json
       p.background = {v[0].get<double>(), v[1].get<double>(), v[2].get<double>()};
     } else {
       return make_error(at + ": unknown parameter (sampleDist, imageFactor, ert, ertThreshold, ess, essFactor, "
-                             "adaptive, shading, background)");
+                             "adaptive, shading, essGrid, gradients, background)");
     }
     if (!s) return s.error();
   }

@@ -60,6 +60,16 @@ ParameterRequest parameter_panel(RenderParams& p, std::string& tf_preset, const 
   req.params_changed |= ImGui::Checkbox("adaptive", &p.adaptive);
   ImGui::SameLine();
   req.params_changed |= ImGui::Checkbox("shading", &p.shading);
+  req.params_changed |= ImGui::Checkbox("occupancy grid", &p.ess_grid);
+  {
+    // auto: precomputed when shading is on and the texture fits device memory.
+    int g = static_cast<int>(p.gradients);
+    const char* names[] = {"auto", "central", "precomputed"};
+    if (ImGui::Combo("gradients", &g, names, 3)) {
+      p.gradients = static_cast<GradientSource>(g);
+      req.params_changed = true;
+    }
+  }
 
   const auto presets = transfer_function_presets();
   if (ImGui::BeginCombo("transfer function", tf_preset.c_str())) {

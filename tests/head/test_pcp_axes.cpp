@@ -29,7 +29,9 @@ TEST_CASE("axis table covers every axis once, in id order", "[head.pcp]") {
     keys.insert(std::string(defs[i].key));
   }
   CHECK(keys.size() == kAxisCount);
-  CHECK(kAxisCount == 22);  // 12 metrics, 8 parameters, frame, node
+  CHECK(kAxisCount == 24);  // 12 metrics, 10 parameters, frame, node
+  CHECK(axis_by_key("essGrid") == AxisId::EssGrid);
+  CHECK(axis_by_key("pregrad") == AxisId::Pregrad);
   CHECK(axis_by_key("time_ms") == AxisId::TimeMs);
   CHECK(axis_by_key("sampleDist") == AxisId::SampleDist);
   CHECK_FALSE(axis_by_key("nonsense").has_value());
@@ -335,4 +337,17 @@ TEST_CASE("tick labels stay short", "[head.pcp]") {
   CHECK(format_tick(3e9, 1e9) == "3G");
   CHECK(format_tick(999.0, 1.0) == "999");
   CHECK(format_tick(-2.5, 0.5) == "-2.5");
+}
+
+TEST_CASE("the lever axes show what ran: essGrid from the parameters, pregrad from the variant", "[head.pcp]") {
+  MetricRecord r;
+  r.params.ess_grid = false;
+  r.params.gradients = GradientSource::Auto;
+  r.variant = "shading+pregrad+ert+ess+adaptive+counters";
+  CHECK(axis_def(AxisId::EssGrid).extract(r, 0) == 0.0);
+  CHECK(axis_def(AxisId::Pregrad).extract(r, 0) == 1.0);
+  r.variant = "ert+ess+adaptive+grid+counters";  // auto without shading: the scalar texture
+  r.params.ess_grid = true;
+  CHECK(axis_def(AxisId::EssGrid).extract(r, 0) == 1.0);
+  CHECK(axis_def(AxisId::Pregrad).extract(r, 0) == 0.0);
 }
