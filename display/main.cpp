@@ -1,8 +1,11 @@
 // voltune-display: the display-node program. `render` draws one frame
-// headless, `bench` measures the effects, `serve` is the wall daemon.
+// headless, `bench` measures the effects, `serve` is the wall daemon;
+// `export-volume` writes a volume as raw + sidecar, `compare` scores two PNGs.
 #include <CLI/CLI.hpp>
 
 #include "display/bench_command.hpp"
+#include "display/compare_command.hpp"
+#include "display/export_volume_command.hpp"
 #include "display/render_command.hpp"
 #include "display/serve_command.hpp"
 
@@ -15,6 +18,10 @@ int main(int argc, char** argv) {
   CLI::App* bench_cmd = voltune::add_bench_command(app, bench);
   voltune::ServeCommandOptions serve;
   CLI::App* serve_cmd = voltune::add_serve_command(app, serve);
+  voltune::ExportVolumeCommandOptions export_volume;
+  CLI::App* export_volume_cmd = voltune::add_export_volume_command(app, export_volume);
+  voltune::CompareCommandOptions compare;
+  CLI::App* compare_cmd = voltune::add_compare_command(app, compare);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -26,5 +33,7 @@ int main(int argc, char** argv) {
   if (render_cmd->parsed()) return voltune::run_render_command(render);
   if (bench_cmd->parsed()) return voltune::run_bench_command(bench);
   if (serve_cmd->parsed()) return voltune::run_serve_command(serve);
+  if (export_volume_cmd->parsed()) return voltune::run_export_volume_command(export_volume);
+  if (compare_cmd->parsed()) return voltune::run_compare_command(compare);
   return 2;
 }

@@ -27,6 +27,9 @@ catch_discover_tests(test_display EXTRA_ARGS -w NoTests PROPERTIES TIMEOUT 300)
 add_test(NAME cli.render COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/cli/render_cli.sh"
          $<TARGET_FILE:voltune-display> "${VOLTUNE_SHARED_DATA}")
 set_tests_properties(cli.render PROPERTIES TIMEOUT 300 LABELS cli)
+add_test(NAME cli.export-compare COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/cli/export_compare_cli.sh"
+         $<TARGET_FILE:voltune-display>)
+set_tests_properties(cli.export-compare PROPERTIES TIMEOUT 120 LABELS cli)
 
 # The float64 CPU oracle (tests/oracle/) and the hard cases compared with it
 # on the Vulkan device (tests/robust/, tag [robust]).

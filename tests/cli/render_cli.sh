@@ -39,7 +39,7 @@ grep -q "a.png" "$tmp/out.txt" || fail "does not say where it wrote"
   --reference-cache "$tmp/cache" --reference-out "$tmp/ref.png" --out "$tmp/q.png" --metrics "$tmp/q.json" >/dev/null
 "$bin" render --volume ml:32 --width 48 --height 40 --sample-dist 2 --with-reference \
   --reference-cache "$tmp/cache" --out "$tmp/q2.png" --metrics "$tmp/q2.json" >/dev/null
-"$bin" render --volume ml:32 --width 48 --height 40 --compare-to "$tmp/ref.png" --no-ert --no-ess \
+"$bin" render --volume ml:32 --width 48 --height 40 --compare-to "$tmp/ref.png" --no-ert --no-ess --gradients central \
   --out "$tmp/same.png" --metrics "$tmp/same.json" >/dev/null
 python3 - "$tmp" <<'PY'
 import json, sys, os
