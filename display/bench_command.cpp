@@ -32,7 +32,7 @@ CLI::App* add_bench_command(CLI::App& app, BenchCommandOptions& o) {
                   "Comma-separated variants, each modifiers joined by '+': all, plain, no-shading, no-ert, "
                   "no-ess (x n rule), no-adaptive, no-grid (occupancy grid), no-skip (neither), central / "
                   "pregrad (gradients), paper (x n rule, no grid, central gradients), no-counters, "
-                  "no-balance (identity workgroup order)")
+                  "no-balance (identity workgroup order), split-loop (search and composite in separate loops)")
       ->capture_default_str();
   cmd->add_option("--json", o.json_out, "Also write the figures as JSON");
   cmd->add_option("--device", o.gpu.device, "Vulkan device: index or name substring");
@@ -44,7 +44,7 @@ namespace {
 
 constexpr const char* kVariantHelp =
     "all, plain, no-shading, no-ert, no-ess, no-adaptive, no-grid, no-skip, central, pregrad, paper, "
-    "no-counters, no-balance; join with '+'";
+    "no-counters, no-balance, split-loop; join with '+'";
 
 struct Variant {
   std::string name;
@@ -85,6 +85,8 @@ Status apply_modifier(const std::string& m, Variant& v) {
     v.options.counters = false;
   } else if (m == "no-balance") {
     v.options.balance_rows = false;
+  } else if (m == "split-loop") {
+    v.options.split_loop = true;
   } else {
     return make_error("unknown bench variant '" + m + "' (" + std::string(kVariantHelp) + ")");
   }
@@ -176,8 +178,9 @@ int run_bench_command(const BenchCommandOptions& o) {
 
     std::printf("# voltune-display bench: %s, %ux%u, %s, sampleDist %g, imageFactor %g\n", o.volume.c_str(),
                 o.width, o.height, o.camera.c_str(), o.sample_dist, o.image_factor);
-    std::printf("# device %s; medians of %u frames, interleaved; ratio = time_ms / first variant's\n\n",
-                (*gpu)->device.info().name.c_str(), o.repeat);
+    std::printf("# device %s (CPU devices: %u worker threads); medians of %u frames, interleaved; ratio = "
+                "time_ms / first variant's\n\n",
+                (*gpu)->device.info().name.c_str(), vk::cpu_device_threads(), o.repeat);
     const auto mem = caster.memory_use();
     const auto mib = [](std::size_t b) { return static_cast<double>(b) / (1024.0 * 1024.0); };
     std::printf("# memory: volume %.1f MiB, precomputed gradients %.1f MiB (built in %.0f ms), occupancy grid "

@@ -105,4 +105,42 @@ std::vector<std::uint32_t> classify_bricks(const BrickRanges& ranges, const std:
   return occupied;
 }
 
+std::vector<std::uint32_t> brick_distances(const std::vector<std::uint32_t>& occupied,
+                                           const std::array<std::uint32_t, 3>& bricks) {
+  const auto [nx, ny, nz] = bricks;
+  std::vector<std::uint32_t> d(occupied.size());
+  for (std::size_t i = 0; i < d.size(); ++i) d[i] = occupied[i] ? 0u : kNoOccupiedBrick;
+  // Two-pass chamfer with the 3x3x3 mask: exact for the chessboard metric.
+  const auto pass = [&](int dir) {
+    const int n[3] = {static_cast<int>(nx), static_cast<int>(ny), static_cast<int>(nz)};
+    for (int zi = 0; zi < n[2]; ++zi) {
+      const int z = dir > 0 ? zi : n[2] - 1 - zi;
+      for (int yi = 0; yi < n[1]; ++yi) {
+        const int y = dir > 0 ? yi : n[1] - 1 - yi;
+        for (int xi = 0; xi < n[0]; ++xi) {
+          const int x = dir > 0 ? xi : n[0] - 1 - xi;
+          const std::size_t i = (static_cast<std::size_t>(z) * ny + y) * nx + x;
+          std::uint32_t best = d[i];
+          // The 13 neighbours already visited in this pass's raster order.
+          for (int dz = -1; dz <= 0; ++dz) {
+            for (int dy = -1; dy <= 1; ++dy) {
+              for (int dx = -1; dx <= 1; ++dx) {
+                if (dz == 0 && (dy > 0 || (dy == 0 && dx >= 0))) continue;
+                const int X = x + dx * dir, Y = y + dy * dir, Z = z + dz * dir;
+                if (X < 0 || Y < 0 || Z < 0 || X >= n[0] || Y >= n[1] || Z >= n[2]) continue;
+                const std::uint32_t o = d[(static_cast<std::size_t>(Z) * ny + Y) * nx + X];
+                if (o != kNoOccupiedBrick) best = std::min(best, o + 1);
+              }
+            }
+          }
+          d[i] = best;
+        }
+      }
+    }
+  };
+  pass(+1);
+  pass(-1);
+  return d;
+}
+
 }  // namespace voltune

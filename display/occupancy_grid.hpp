@@ -34,4 +34,12 @@ BrickRanges compute_brick_ranges(const Volume& volume, const std::vector<float>&
 // table (`table[i]` = TF at i / (n - 1), linearly filtered between entries).
 std::vector<std::uint32_t> classify_bricks(const BrickRanges& ranges, const std::vector<glm::vec4>& table);
 
+// For each brick: 0 when occupied, else the Chebyshev distance (in bricks)
+// to the nearest occupied brick, kNoOccupiedBrick when there is none. A ray
+// in a brick at distance r can leap out of the cube of bricks within r - 1 of
+// it without sampling.
+inline constexpr std::uint32_t kNoOccupiedBrick = 1u << 20;
+std::vector<std::uint32_t> brick_distances(const std::vector<std::uint32_t>& occupied,
+                                           const std::array<std::uint32_t, 3>& bricks);
+
 }  // namespace voltune

@@ -59,6 +59,7 @@ inline constexpr std::uint32_t kAdaptive = 3;
 inline constexpr std::uint32_t kCounters = 4;
 inline constexpr std::uint32_t kGrid = 5;
 inline constexpr std::uint32_t kPregrad = 6;
+inline constexpr std::uint32_t kSplit = 7;
 }  // namespace spec
 
 inline constexpr std::uint32_t kTransferFunctionSize = 1024;

@@ -81,7 +81,7 @@ RayCaster::RayCaster(vk::Device& device)
     : device_(device),
       raycast_(device, shaders::shader_spirv(shaders::ShaderId::raycast), kBindings,
                {spec::kShading, spec::kErt, spec::kEss, spec::kAdaptive, spec::kCounters, spec::kGrid,
-                spec::kPregrad},
+                spec::kPregrad, spec::kSplit},
                0, "raycast"),
       upscale_(device, shaders::shader_spirv(shaders::ShaderId::upscale), kUpscaleBindings, {}, 0, "upscale"),
       commands_(device, "raycaster.frame"),
@@ -124,7 +124,8 @@ void RayCaster::upload_occupancy() {
                                              "raycaster.occupancy"});
     raycast_.bind_buffer(binding::kOccupancy, occupancy_.get());
   }
-  std::memcpy(occupancy_.mapped(), occupied.data(), occupied.size() * sizeof(std::uint32_t));
+  const auto distance = brick_distances(occupied, brick_ranges_.bricks);
+  std::memcpy(occupancy_.mapped(), distance.data(), distance.size() * sizeof(std::uint32_t));
   occupancy_.flush();
   memory_.occupancy_bytes = occupied.size() * sizeof(std::uint32_t);
   memory_.bricks = occupied.size();
@@ -317,7 +318,9 @@ Result<FrameResult> RayCaster::render(const Camera& camera, const TileView& view
   if (auto s = validate(view); !s) return s.error();
   const LowResGrid grid = low_res_grid(view, params.image_factor);
   const double step = params.sample_dist * volume_meta_->min_spacing();
-  const CounterBounds bounds = counter_bounds(volume_meta_->extent(), step, device_.info().subgroup_size,
+  const CounterBounds bounds = counter_bounds(volume_meta_->extent(), step,
+                                              // counts are summed in 32 bits per workgroup
+                                              std::max(device_.info().subgroup_size, kWorkgroupSize * kWorkgroupSize),
                                               std::uint64_t{grid.width} * grid.height);
   if (!bounds.fits()) {
     return make_error("render: sampleDist " + std::to_string(params.sample_dist) + " on volume '" +
@@ -351,7 +354,7 @@ Result<FrameResult> RayCaster::render(const Camera& camera, const TileView& view
   std::memcpy(uniforms_.mapped(), &u, sizeof(u));
   uniforms_.flush();
 
-  VkPipeline raycast = raycast_.pipeline({v.shading, v.ert, v.ess, v.adaptive, v.counters, v.grid, v.pregrad});
+  VkPipeline raycast = raycast_.pipeline({v.shading, v.ert, v.ess, v.adaptive, v.counters, v.grid, v.pregrad, options.split_loop});
   VkPipeline upscale = upscale_.pipeline({});
 
   VkCommandBuffer cmd = commands_.begin();

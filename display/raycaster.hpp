@@ -54,6 +54,10 @@ struct FrameResult {
 struct RenderOptions {
   bool counters = true;      // compile the counters in (costs a little)
   bool balance_rows = true;  // permute workgroup rows on CPU devices (see docs/raycaster.md)
+  // Search and composite in separate loops (same samples, same image). Off:
+  // measured slower on llvmpipe (lanes idle in each phase) and it meets the
+  // driver's loop limit sooner; kept to measure that (docs/performance.md).
+  bool split_loop = false;
   Blend blend;               // edge-blend ramps of the tile (wall overlaps); none by default
   // Tests only: the 64-bit counters start at this value instead of 0, so a
   // cheap frame can show that the totals carry past 2^32 (docs/robustness.md).

@@ -3,7 +3,7 @@
 // Front-to-back compositing of midpoint samples of equal segments (the last
 // one shorter) with opacity correction, optional Blinn-Phong shading, early
 // ray termination, empty-space skipping with adaptive backtracking (the
-// paper's x n rule), skipping of empty bricks (occupancy grid), precomputed
+// paper's x n rule), leaps over empty bricks (occupancy grid), precomputed
 // gradients and counters. Each optional effect is a specialization constant,
 // so a variant that does not need it carries none of its cost (on llvmpipe a
 // runtime `if` costs as much as the work it guards: docs/performance.md).
@@ -24,12 +24,14 @@ layout(constant_id = 3) const bool kAdaptive = true;
 layout(constant_id = 4) const bool kCounters = true;
 layout(constant_id = 5) const bool kGrid = true;     // occupancy-grid skipping
 layout(constant_id = 6) const bool kPregrad = false; // value + gradient from one RGBA fetch
+layout(constant_id = 7) const bool kSplit = false;   // search and composite in separate loops
 
 layout(set = 0, binding = BINDING_VOLUME) uniform sampler3D volume_tex;
 layout(set = 0, binding = BINDING_TF) uniform sampler1D tf_tex;
 layout(std430, set = 0, binding = BINDING_LOWRES) writeonly buffer LowRes { vec4 lowres_colour[]; };
-// 1 where a brick may hold a sample with opacity > 0 (display/occupancy_grid.hpp).
-layout(std430, set = 0, binding = BINDING_OCCUPANCY) readonly buffer Occupancy { uint brick_occupied[]; };
+// 0 where a brick may hold a sample with opacity > 0, else the Chebyshev
+// distance in bricks to the nearest such brick (display/occupancy_grid.hpp).
+layout(std430, set = 0, binding = BINDING_OCCUPANCY) readonly buffer Occupancy { uint brick_distance[]; };
 // rgb: central differences at the voxels, a: the value (display/gradient_volume.hpp).
 layout(set = 0, binding = BINDING_GRADIENT) uniform sampler3D gradient_tex;
 
@@ -123,51 +125,90 @@ void main() {
         const vec3 q_origin = tc_origin * frame.brick_map.xyz - frame.brick_map.w;
         const vec3 q_dir = dir * frame.inv_extent.xyz * frame.brick_map.xyz;
         const vec3 q_inv = mix(1.0 / q_dir, vec3(1.0e30), lessThan(abs(q_dir), vec3(1.0e-20)));
+        // Two phases per composited sample: the search (leaps over empty
+        // bricks, value fetch, TF lookup, skipping) and the composite
+        // (gradient, shading, blending). kSplit = false (the default) runs one
+        // visit per iteration of the outer loop, both phases every time (the
+        // paper's loop); kSplit = true loops in the search until the lane
+        // lands on matter. On llvmpipe every branch executes masked for all 8
+        // lanes, so splitting keeps the composite out of transparent
+        // iterations -- but lanes then idle in each phase, and it measured
+        // slower (docs/performance.md). Same samples, same order either way.
+        vec3 tc = vec3(0.0);
+        vec4 tf = vec4(0.0);
+        vec4 packed = vec4(0.0);
+        float seg_len = step;
         while (s < n) {
-          ++iterations;
-          const float seg_start = float(s) * step;
-          const float seg_len = (s + 1u == n) ? max(len - seg_start, 0.0) : step;
-          const float t = t0 + seg_start + 0.5 * seg_len;
-          const vec3 tc = (origin + t * dir - frame.box_min.xyz) * frame.inv_extent.xyz;
-          if (kGrid) {
-            // An empty brick: jump to the first segment whose midpoint is
-            // past the ray's exit from it (at least one segment on).
-            const vec3 q = q_origin + t * q_dir;
-            const ivec3 b = clamp(ivec3(floor(q)), ivec3(0), ivec3(frame.bricks.xyz) - 1);
-            if (brick_occupied[(uint(b.z) * frame.bricks.y + uint(b.y)) * frame.bricks.x + uint(b.x)] == 0u) {
-              // First and last bricks reach past the volume (clamp-to-edge samples).
-              const vec3 lo = mix(vec3(b), vec3(-1.0e30), equal(b, ivec3(0)));
-              const vec3 hi = mix(vec3(b + 1), vec3(1.0e30), equal(b, ivec3(frame.bricks.xyz) - 1));
-              const vec3 ta = (lo - q_origin) * q_inv;
-              const vec3 tb = (hi - q_origin) * q_inv;
-              const vec3 te = max(ta, tb);
-              const float t_exit = min(te.x, min(te.y, te.z));
-              const float after = ceil((t_exit - t0) / step - 0.5);
-              previous = s;
-              skipped = false;
-              s = after >= float(n) ? n : max(s + 1u, uint(max(after, 0.0)));
-              continue;
+          bool found = false;
+          while (s < n) {
+            if (kGrid) {
+              // Leap: the brick holds no visible value, nor do those within
+              // (distance - 1) bricks of it: jump to the first segment whose
+              // midpoint is past the ray's exit from that cube of bricks.
+              bool leapt = false;
+              while (s < n) {
+                const float ss = float(s) * step;  // this segment's real midpoint (the last is shorter)
+                const float tm = t0 + ss + 0.5 * ((s + 1u == n) ? max(len - ss, 0.0) : step);
+                const vec3 q = q_origin + tm * q_dir;
+                const ivec3 b = clamp(ivec3(floor(q)), ivec3(0), ivec3(frame.bricks.xyz) - 1);
+                const uint r = brick_distance[(uint(b.z) * frame.bricks.y + uint(b.y)) * frame.bricks.x + uint(b.x)];
+                if (r == 0u) break;
+                ++iterations;
+                const ivec3 lo_b = b - ivec3(r - 1u);
+                const ivec3 hi_b = b + ivec3(r);
+                // Cubes reaching the first or last brick reach past the volume (clamp-to-edge samples).
+                const vec3 lo = mix(vec3(lo_b), vec3(-1.0e30), lessThanEqual(lo_b, ivec3(0)));
+                const vec3 hi = mix(vec3(hi_b), vec3(1.0e30), greaterThanEqual(hi_b, ivec3(frame.bricks.xyz)));
+                const vec3 te = max((lo - q_origin) * q_inv, (hi - q_origin) * q_inv);
+                const float t_exit = min(te.x, min(te.y, te.z));
+                const float after = ceil((t_exit - t0) / step - 0.5);
+                previous = s;
+                skipped = false;
+                s = after >= float(n) ? n : max(s + 1u, uint(max(after, 0.0)));
+                leapt = true;
+                if (!kSplit) break;
+              }
+              if (s >= n || (!kSplit && leapt)) break;
             }
-          }
-          vec4 packed;
-          float v;
-          if (kPregrad) {
-            packed = texture(gradient_tex, tc);
-            v = clamp(packed.a * frame.value_map.x + frame.value_map.y, 0.0, 1.0);
-          } else {
-            v = normalised_value(tc);
-          }
-          const vec4 tf = transfer(v);
-          ++samples;
-          if (tf.a > 0.0) {
-            if (kEss && kAdaptive && skipped) {
-              // Landed on matter after a jump: go back to the first skipped
-              // segment and walk the jump at the normal step.
-              walk_until = s;
-              s = previous + 1u;
-              skipped = false;
-              continue;
+            ++iterations;
+            const float seg_start = float(s) * step;
+            seg_len = (s + 1u == n) ? max(len - seg_start, 0.0) : step;
+            const float t = t0 + seg_start + 0.5 * seg_len;
+            tc = (origin + t * dir - frame.box_min.xyz) * frame.inv_extent.xyz;
+            float v;
+            if (kPregrad) {
+              packed = texture(gradient_tex, tc);
+              v = clamp(packed.a * frame.value_map.x + frame.value_map.y, 0.0, 1.0);
+            } else {
+              v = normalised_value(tc);
             }
+            tf = transfer(v);
+            ++samples;
+            if (tf.a > 0.0) {
+              if (kEss && kAdaptive && skipped) {
+                // Landed on matter after a jump: go back to the first skipped
+                // segment and walk the jump at the normal step.
+                walk_until = s;
+                s = previous + 1u;
+                skipped = false;
+                if (!kSplit) break;
+                continue;
+              }
+              found = true;
+              break;
+            }
+            previous = s;
+            if (kEss && s >= walk_until && s + 1u < n) {
+              const uint next = min(s + frame.misc.x, n - 1u);
+              skipped = next > s + 1u;
+              s = next;
+            } else {
+              s += 1u;
+              skipped = false;
+            }
+            if (!kSplit) break;
+          }
+          if (found) {
             ++non_empty;
             // alpha' = 1 - (1 - alpha)^(seg_len / reference step); exact for alpha = 1.
             const float a = tf.a >= 1.0 ? 1.0 : 1.0 - exp2(log2(1.0 - tf.a) * seg_len * frame.march.y);
@@ -187,16 +228,6 @@ void main() {
             previous = s;
             s += 1u;
             skipped = false;
-          } else {
-            previous = s;
-            if (kEss && s >= walk_until && s + 1u < n) {
-              const uint next = min(s + frame.misc.x, n - 1u);
-              skipped = next > s + 1u;
-              s = next;
-            } else {
-              s += 1u;
-              skipped = false;
-            }
           }
         }
         // The loop only ends with segments left through ERT -- or when the

@@ -1,6 +1,10 @@
 #include "display/vk/instance.hpp"
 
+#include <algorithm>
 #include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <thread>
 #include <cstring>
 #include <mutex>
 #include <utility>
@@ -57,7 +61,25 @@ bool has_instance_extension(const char* name) {
 
 }  // namespace
 
+std::uint32_t cpu_device_threads() {
+  // llvmpipe (lavapipe) hands each worker thread one contiguous block of a
+  // dispatch's workgroups; with one thread per core a core idles once its
+  // cheap block is done. Four blocks per core measured ~10 % faster on the
+  // ray caster (docs/performance.md). Read by Mesa when the device is
+  // created, so it is set before the first instance; a user's value wins.
+  static const std::uint32_t threads = [] {
+    if (const char* set = std::getenv("LP_NUM_THREADS"); set != nullptr && *set != '\0') {
+      return static_cast<std::uint32_t>(std::strtoul(set, nullptr, 10));
+    }
+    const std::uint32_t n = std::clamp(4u * std::max(1u, std::thread::hardware_concurrency()), 4u, 32u);
+    setenv("LP_NUM_THREADS", std::to_string(n).c_str(), 0);
+    return n;
+  }();
+  return threads;
+}
+
 Result<Instance> Instance::create(const InstanceOptions& options) {
+  cpu_device_threads();
   std::uint32_t api = 0;
   if (vkEnumerateInstanceVersion(&api) != VK_SUCCESS || api < VK_API_VERSION_1_2) {
     return make_error("Vulkan 1.2 is required; the loader offers " +

@@ -13,6 +13,11 @@
 
 namespace voltune::vk {
 
+// Worker threads of CPU Vulkan devices (LP_NUM_THREADS for llvmpipe): the
+// user's setting, else 4 per core, set before the first instance is created.
+std::uint32_t cpu_device_threads();
+
+
 struct InstanceOptions {
   bool validation = false;
   std::vector<const char*> extra_extensions;  // e.g. surface extensions of a window

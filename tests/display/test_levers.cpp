@@ -205,3 +205,52 @@ TEST_CASE("Precomputed gradients over the memory budget fall back to central dif
   p.gradients = GradientSource::Central;
   CHECK_FALSE(choose_variant(p, tf, {true, 1000, 1000}).variant.pregrad);
 }
+
+TEST_CASE("Split search and composite loops take the same samples in the same order", "[display.levers]") {
+  auto spec = GENERATE(as<std::string>{}, "ml:64", "jet:96x48x48");
+  const Volume vol = load_or_fail(spec);
+  RayCaster& caster = caster_with(vol, preset_or_fail(default_preset_for(spec)));
+  const auto view = whole_image(96, 96);
+  for (const double dist : {1.0, 0.3}) {
+    const Camera cam = orbit_of(vol, 30, 20, dist);
+    RenderOptions split;
+    split.split_loop = true;
+    const FrameResult a = render_or_fail(caster, cam, view, {}, {});
+    const FrameResult b = render_or_fail(caster, cam, view, {}, split);
+    INFO(spec << " dist " << dist);
+    CHECK(a.image == b.image);
+    CHECK(a.counters->samples == b.counters->samples);
+    CHECK(a.counters->non_empty == b.counters->non_empty);
+    CHECK(a.counters->iterations == b.counters->iterations);
+    CHECK(a.counters->ert_rays == b.counters->ert_rays);
+  }
+  REQUIRE_NO_VALIDATION_MESSAGES();
+}
+
+TEST_CASE("Brick distances are the Chebyshev distance to the nearest occupied brick", "[display.levers]") {
+  const std::array<std::uint32_t, 3> bricks{7, 5, 4};
+  std::vector<std::uint32_t> occupied(7 * 5 * 4, 0u);
+  SECTION("none occupied: every brick says so") {
+    for (auto d : brick_distances(occupied, bricks)) CHECK(d == kNoOccupiedBrick);
+  }
+  SECTION("a few occupied: brute force agrees") {
+    occupied[(0 * 5 + 0) * 7 + 0] = 1;
+    occupied[(3 * 5 + 2) * 7 + 6] = 1;
+    occupied[(1 * 5 + 4) * 7 + 3] = 1;
+    const auto d = brick_distances(occupied, bricks);
+    for (int z = 0; z < 4; ++z)
+      for (int y = 0; y < 5; ++y)
+        for (int x = 0; x < 7; ++x) {
+          std::uint32_t best = kNoOccupiedBrick;
+          for (int Z = 0; Z < 4; ++Z)
+            for (int Y = 0; Y < 5; ++Y)
+              for (int X = 0; X < 7; ++X)
+                if (occupied[(static_cast<std::size_t>(Z) * 5 + Y) * 7 + X]) {
+                  const int c = std::max({std::abs(X - x), std::abs(Y - y), std::abs(Z - z)});
+                  best = std::min(best, static_cast<std::uint32_t>(c));
+                }
+          INFO("brick " << x << "," << y << "," << z);
+          CHECK(d[(static_cast<std::size_t>(z) * 5 + y) * 7 + x] == best);
+        }
+  }
+}
