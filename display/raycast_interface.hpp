@@ -49,6 +49,10 @@ struct GpuCounters {
   std::uint64_t cut_rays = 0;    // rays the driver's loop limit cut short (the frame is refused)
 };
 static_assert(sizeof(GpuCounters) == 7 * 8);
+// The GPU keeps kCounterSlots copies of 64 bytes (7 counters and padding)
+// that the host adds up (shaders/raycast_interface.glsl).
+inline constexpr std::uint32_t kCounterSlots = 16;
+inline constexpr std::size_t kCounterSlotBytes = 64;
 
 // Specialization constant ids of raycast.comp.
 namespace spec {

@@ -92,7 +92,7 @@ RayCaster::RayCaster(vk::Device& device)
       clock_(device) {
   uniforms_ = vk::create_buffer(device, {sizeof(FrameUniforms), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT,
                                          vk::MemoryDomain::Upload, "raycaster.uniforms"});
-  counters_ = vk::create_buffer(device, {sizeof(GpuCounters),
+  counters_ = vk::create_buffer(device, {kCounterSlots * kCounterSlotBytes,
                                          VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
                                          vk::MemoryDomain::Readback, "raycaster.counters"});
   raycast_.bind_buffer(binding::kFrame, uniforms_.get());
@@ -359,9 +359,11 @@ Result<FrameResult> RayCaster::render(const Camera& camera, const TileView& view
 
   VkCommandBuffer cmd = commands_.begin();
   timestamps_.reset(cmd);
-  if (options.counter_start == 0) {
-    vkCmdFillBuffer(cmd, counters_.get(), 0, VK_WHOLE_SIZE, 0);
-  } else {
+  vkCmdFillBuffer(cmd, counters_.get(), 0, VK_WHOLE_SIZE, 0);
+  if (options.counter_start != 0) {
+    // Tests: slot 0 starts at the seed, the others at 0.
+    vk::memory_barrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
+                       VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT);
     const std::uint64_t s0 = options.counter_start;
     const GpuCounters seed{s0, s0, s0, s0, s0, s0, 0};
     vkCmdUpdateBuffer(cmd, counters_.get(), 0, sizeof(seed), &seed);
@@ -398,8 +400,18 @@ Result<FrameResult> RayCaster::render(const Camera& camera, const TileView& view
   last_width_ = view.tile.width;
   last_height_ = view.tile.height;
   counters_.invalidate();
-  GpuCounters c;
-  std::memcpy(&c, counters_.mapped(), sizeof(c));
+  GpuCounters c{0, 0, 0, 0, 0, 0, 0};
+  for (std::uint32_t i = 0; i < kCounterSlots; ++i) {
+    GpuCounters slot;
+    std::memcpy(&slot, counters_.mapped_as<std::uint8_t>() + i * kCounterSlotBytes, sizeof(slot));
+    c.rays += slot.rays;
+    c.samples += slot.samples;
+    c.non_empty += slot.non_empty;
+    c.ert_rays += slot.ert_rays;
+    c.td += slot.td;
+    c.iterations += slot.iterations;
+    c.cut_rays += slot.cut_rays;
+  }
   if (c.cut_rays > 0) {
     return make_error("render: the device '" + device_.info().name + "' cut " + std::to_string(c.cut_rays) +
                       " rays short (llvmpipe ends a shader's loops after 65535 iterations in all); this view "

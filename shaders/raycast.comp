@@ -241,7 +241,8 @@ void main() {
     lowres_colour[index] = vec4(colour + (1.0 - opacity) * frame.background.rgb, opacity);
   }
 
-  if (cut) atomicAdd(counters.cut_rays, uint64_t(1));
+  const uint slot = (gl_WorkGroupID.y * gl_NumWorkGroups.x + gl_WorkGroupID.x) % COUNTER_SLOTS;
+  if (cut) atomicAdd(counter_slots[slot].cut_rays, uint64_t(1));
 
   if (kCounters) {
     // Per-lane counts stay far below 2^32 / subgroup size (docs/metrics.md),
@@ -255,12 +256,12 @@ void main() {
     const uint sum_td = subgroupAdd(wasted);
     const uint sum_iterations = subgroupAdd(iterations);
     if (subgroupElect()) {
-      atomicAdd(counters.rays, uint64_t(sum_rays));
-      atomicAdd(counters.samples, uint64_t(sum_samples));
-      atomicAdd(counters.non_empty, uint64_t(sum_non_empty));
-      atomicAdd(counters.ert_rays, uint64_t(sum_ert));
-      atomicAdd(counters.td, uint64_t(sum_td));
-      atomicAdd(counters.iterations, uint64_t(sum_iterations));
+      atomicAdd(counter_slots[slot].rays, uint64_t(sum_rays));
+      atomicAdd(counter_slots[slot].samples, uint64_t(sum_samples));
+      atomicAdd(counter_slots[slot].non_empty, uint64_t(sum_non_empty));
+      atomicAdd(counter_slots[slot].ert_rays, uint64_t(sum_ert));
+      atomicAdd(counter_slots[slot].td, uint64_t(sum_td));
+      atomicAdd(counter_slots[slot].iterations, uint64_t(sum_iterations));
     }
   }
 }

@@ -37,8 +37,11 @@ layout(std140, set = 0, binding = BINDING_FRAME) uniform Frame {
   vec4 gradient_map;  // x scale, y bias: stored gradient channel -> central difference (normalised)
 } frame;
 
-// Exact 64-bit counters of one frame (see docs/metrics.md).
-layout(std430, set = 0, binding = BINDING_COUNTERS) buffer Counters {
+// Exact 64-bit counters of one frame (see docs/metrics.md), in
+// COUNTER_SLOTS copies of 64 bytes that the host adds up: workgroups spread
+// their atomics over them, so CPU threads do not fight over one cache line.
+#define COUNTER_SLOTS 16
+struct CounterSlot {
   uint64_t rays;        // rays that entered the volume
   uint64_t samples;     // volume samples taken (including resamples after backtracking)
   uint64_t non_empty;   // samples whose transfer-function opacity is > 0
@@ -48,6 +51,8 @@ layout(std430, set = 0, binding = BINDING_COUNTERS) buffer Counters {
   uint64_t cut_rays;    // rays whose loop ended with segments left and no ERT: the
                         // driver cut it short (llvmpipe ends a shader's loops after
                         // 65535 iterations in all); written with or without kCounters
-} counters;
+  uint64_t pad;
+};
+layout(std430, set = 0, binding = BINDING_COUNTERS) buffer Counters { CounterSlot counter_slots[COUNTER_SLOTS]; };
 
 #endif
