@@ -346,3 +346,24 @@ TEST_CASE("Reading a metric record is strict and names the field", "[common.reco
     check_same(*back, r);
   }
 }
+
+TEST_CASE("The lever parameters round-trip, and records from before them read as the defaults", "[common.record]") {
+  MetricRecord r = full_record();
+  r.params.ess_grid = false;
+  r.params.gradients = GradientSource::Central;
+  const auto back = through_text(r);
+  REQUIRE(back.ok());
+  CHECK_FALSE(back->params.ess_grid);
+  CHECK(back->params.gradients == GradientSource::Central);
+  json old = to_json(r);
+  old["params"].erase("essGrid");
+  old["params"].erase("gradients");
+  const auto o = metric_record_from_json(old, "old.jsonl:1");
+  REQUIRE(o.ok());
+  CHECK(o->params.ess_grid);
+  CHECK(o->params.gradients == GradientSource::Auto);
+  old["params"]["gradients"] = "sobel";
+  const auto bad = metric_record_from_json(old, "old.jsonl:1");
+  REQUIRE_FALSE(bad.ok());
+  CHECK_THAT(bad.error().message, Catch::Contains("params.gradients"));
+}

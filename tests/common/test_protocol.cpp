@@ -393,3 +393,27 @@ TEST_CASE("Random bytes and mutated messages never crash the parser", "[common.p
   CHECK(accepted > 0);
   CHECK(accepted < 6000);
 }
+
+TEST_CASE("The lever parameters travel, default when absent and are checked by name", "[common.protocol]") {
+  auto all = samples();
+  State& st = std::get<State>(all[0]);
+  st.params.ess_grid = false;
+  st.params.gradients = GradientSource::Precomputed;
+  auto parsed = parse_message(encode({1, st}), "test");
+  REQUIRE(parsed.ok());
+  CHECK_FALSE(std::get<State>(parsed->body).params.ess_grid);
+  CHECK(std::get<State>(parsed->body).params.gradients == GradientSource::Precomputed);
+  // A head from before the levers sends neither key: the defaults apply.
+  json j = to_json(Message{1, st});
+  j["body"]["params"].erase("essGrid");
+  j["body"]["params"].erase("gradients");
+  auto old = parse_message(j.dump(), "test");
+  REQUIRE(old.ok());
+  CHECK(std::get<State>(old->body).params.ess_grid);
+  CHECK(std::get<State>(old->body).params.gradients == GradientSource::Auto);
+  j["body"]["params"]["gradients"] = "sobel";
+  CHECK_THAT(error_of(j.dump()).message, Catch::Contains("body.params.gradients") && Catch::Contains("'sobel'"));
+  j["body"]["params"]["gradients"] = "auto";
+  j["body"]["params"]["essGrid"] = 1;
+  CHECK_THAT(error_of(j.dump()).message, Catch::Contains("body.params.essGrid"));
+}
