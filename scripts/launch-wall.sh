@@ -10,6 +10,8 @@ set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 usage() { echo "usage: $0 WALL.json [start|stop|status] [-- extra voltune-display serve flags]" >&2; exit 2; }
 [ $# -ge 1 ] || usage
+case "$1" in -h|--help) sed -n 2,8p "$0"; exit 0 ;; -*) usage ;; esac
+[ -f "$1" ] || { echo "launch-wall: no wall file '$1'" >&2; exit 2; }
 wall=$(realpath "$1"); shift
 action=${1:-start}; [ $# -gt 0 ] && shift
 [ "${1:-}" = "--" ] && shift
