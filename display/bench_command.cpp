@@ -32,7 +32,8 @@ CLI::App* add_bench_command(CLI::App& app, BenchCommandOptions& o) {
                   "Comma-separated variants, each modifiers joined by '+': all, plain, no-shading, no-ert, "
                   "no-ess (x n rule), no-adaptive, no-grid (occupancy grid), no-skip (neither), central / "
                   "pregrad (gradients), paper (x n rule, no grid, central gradients), no-counters, "
-                  "no-balance (identity workgroup order), split-loop (search and composite in separate loops)")
+                  "no-balance (identity workgroup order), split-loop (search and composite in separate loops), row-lanes (8 invocations = a row of 8 pixels, "
+                  "not 4 x 2)")
       ->capture_default_str();
   cmd->add_option("--json", o.json_out, "Also write the figures as JSON");
   cmd->add_option("--device", o.gpu.device, "Vulkan device: index or name substring");
@@ -44,7 +45,7 @@ namespace {
 
 constexpr const char* kVariantHelp =
     "all, plain, no-shading, no-ert, no-ess, no-adaptive, no-grid, no-skip, central, pregrad, paper, "
-    "no-counters, no-balance, split-loop; join with '+'";
+    "no-counters, no-balance, split-loop, row-lanes; join with '+'";
 
 struct Variant {
   std::string name;
@@ -87,6 +88,8 @@ Status apply_modifier(const std::string& m, Variant& v) {
     v.options.balance_rows = false;
   } else if (m == "split-loop") {
     v.options.split_loop = true;
+  } else if (m == "row-lanes") {
+    v.options.footprint = false;
   } else {
     return make_error("unknown bench variant '" + m + "' (" + std::string(kVariantHelp) + ")");
   }

@@ -81,7 +81,7 @@ RayCaster::RayCaster(vk::Device& device)
     : device_(device),
       raycast_(device, shaders::shader_spirv(shaders::ShaderId::raycast), kBindings,
                {spec::kShading, spec::kErt, spec::kEss, spec::kAdaptive, spec::kCounters, spec::kGrid,
-                spec::kPregrad, spec::kSplit},
+                spec::kPregrad, spec::kSplit, spec::kFootprint},
                0, "raycast"),
       upscale_(device, shaders::shader_spirv(shaders::ShaderId::upscale), kUpscaleBindings, {}, 0, "upscale"),
       commands_(device, "raycaster.frame"),
@@ -354,7 +354,8 @@ Result<FrameResult> RayCaster::render(const Camera& camera, const TileView& view
   std::memcpy(uniforms_.mapped(), &u, sizeof(u));
   uniforms_.flush();
 
-  VkPipeline raycast = raycast_.pipeline({v.shading, v.ert, v.ess, v.adaptive, v.counters, v.grid, v.pregrad, options.split_loop});
+  VkPipeline raycast = raycast_.pipeline({v.shading, v.ert, v.ess, v.adaptive, v.counters, v.grid, v.pregrad, options.split_loop,
+                                            options.footprint});
   VkPipeline upscale = upscale_.pipeline({});
 
   VkCommandBuffer cmd = commands_.begin();

@@ -58,6 +58,9 @@ struct RenderOptions {
   // measured slower on llvmpipe (lanes idle in each phase) and it meets the
   // driver's loop limit sooner; kept to measure that (docs/performance.md).
   bool split_loop = false;
+  // Each run of 8 invocations (llvmpipe's subgroup) covers 4 x 2 pixels, not
+  // a row of 8: nearer rays, less lockstep waste (measured 2.5 %, docs/performance.md).
+  bool footprint = true;
   Blend blend;               // edge-blend ramps of the tile (wall overlaps); none by default
   // Tests only: the 64-bit counters start at this value instead of 0, so a
   // cheap frame can show that the totals carry past 2^32 (docs/robustness.md).

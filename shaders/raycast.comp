@@ -25,6 +25,7 @@ layout(constant_id = 4) const bool kCounters = true;
 layout(constant_id = 5) const bool kGrid = true;     // occupancy-grid skipping
 layout(constant_id = 6) const bool kPregrad = false; // value + gradient from one RGBA fetch
 layout(constant_id = 7) const bool kSplit = false;   // search and composite in separate loops
+layout(constant_id = 8) const bool kFootprint = true; // 4 x 2 pixel blocks per 8 invocations
 
 layout(set = 0, binding = BINDING_VOLUME) uniform sampler3D volume_tex;
 layout(set = 0, binding = BINDING_TF) uniform sampler1D tf_tex;
@@ -89,7 +90,14 @@ void main() {
   // Spread image rows over the device's worker threads (llvmpipe hands each
   // thread a contiguous block of workgroups). Stride 1 = identity.
   group.y = (group.y * frame.misc.y) % gl_NumWorkGroups.y;
-  const uvec2 local = group * gl_WorkGroupSize.xy + gl_LocalInvocationID.xy;
+  // kFootprint: each run of 8 invocations (a subgroup on llvmpipe) covers a
+  // 4 x 2 block of pixels instead of a row of 8: closer rays, less lockstep waste.
+  uvec2 within = gl_LocalInvocationID.xy;
+  if (kFootprint) {
+    const uint i = gl_LocalInvocationIndex;
+    within = uvec2((i / 8u) % 2u * 4u + i % 4u, (i / 16u) * 2u + (i / 4u) % 2u);
+  }
+  const uvec2 local = group * gl_WorkGroupSize.xy + within;
   const bool inside = local.x < frame.lowres.z && local.y < frame.lowres.w;
 
   vec3 colour = vec3(0.0);

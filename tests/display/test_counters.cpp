@@ -67,13 +67,16 @@ Expected expected_counts(const Camera& cam, const Box& box, std::uint32_t w, std
       iterations[std::size_t{y} * w + x] = s;
     }
   }
-  // Subgroups: runs of `subgroup` invocations along x inside each 8-wide workgroup row.
-  for (std::uint32_t y = 0; y < h; ++y) {
-    for (std::uint32_t x0 = 0; x0 < w; x0 += subgroup) {
-      const std::uint32_t x1 = std::min(w, x0 + subgroup);
+  // Subgroups of 8 invocations cover 4 x 2 pixel blocks (RenderOptions::footprint);
+  // w and h are multiples of the 8 x 8 workgroup here.
+  (void)subgroup;
+  for (std::uint32_t y0 = 0; y0 < h; y0 += 2) {
+    for (std::uint32_t x0 = 0; x0 < w; x0 += 4) {
       std::uint64_t mx = 0;
-      for (std::uint32_t x = x0; x < x1; ++x) mx = std::max(mx, iterations[std::size_t{y} * w + x]);
-      for (std::uint32_t x = x0; x < x1; ++x) e.td += mx - iterations[std::size_t{y} * w + x];
+      for (std::uint32_t y = y0; y < y0 + 2; ++y)
+        for (std::uint32_t x = x0; x < x0 + 4; ++x) mx = std::max(mx, iterations[std::size_t{y} * w + x]);
+      for (std::uint32_t y = y0; y < y0 + 2; ++y)
+        for (std::uint32_t x = x0; x < x0 + 4; ++x) e.td += mx - iterations[std::size_t{y} * w + x];
     }
   }
   return e;
@@ -108,7 +111,7 @@ TEST_CASE("Counters match a constant-opacity cube counted by hand", "[display.co
   CHECK(std::llabs(static_cast<long long>(c.ert_rays - e.ert)) <= static_cast<long long>(e.ambiguous));
   CHECK(c.non_empty == c.samples);  // every sample of the medium is non-empty
   CHECK(c.iterations == c.samples);  // no skipping, no backtracking
-  if (subgroup == 8 && e.ambiguous == 0) CHECK(c.td == e.td);  // lavapipe's lanes: 8 along x
+  if (subgroup == 8 && e.ambiguous == 0) CHECK(c.td == e.td);  // lavapipe's lanes: 4 x 2 pixels
   CHECK(c.td > 0);  // the silhouette mixes empty and full rays in one subgroup
   REQUIRE_NO_VALIDATION_MESSAGES();
 }
