@@ -133,8 +133,8 @@ void main() {
         const vec3 q_origin = tc_origin * frame.brick_map.xyz - frame.brick_map.w;
         const vec3 q_dir = dir * frame.inv_extent.xyz * frame.brick_map.xyz;
         const vec3 q_inv = mix(1.0 / q_dir, vec3(1.0e30), lessThan(abs(q_dir), vec3(1.0e-20)));
-        // Two phases per composited sample: the search (leaps over empty
-        // bricks, value fetch, TF lookup, skipping) and the composite
+        // Two phases per composited sample: the search (value fetch, TF
+        // lookup, the next position: x n jump or leap over empty bricks) and the composite
         // (gradient, shading, blending). kSplit = false (the default) runs one
         // visit per iteration of the outer loop, both phases every time (the
         // paper's loop); kSplit = true loops in the search until the lane
@@ -149,35 +149,6 @@ void main() {
         while (s < n) {
           bool found = false;
           while (s < n) {
-            if (kGrid) {
-              // Leap: the brick holds no visible value, nor do those within
-              // (distance - 1) bricks of it: jump to the first segment whose
-              // midpoint is past the ray's exit from that cube of bricks.
-              bool leapt = false;
-              while (s < n) {
-                const float ss = float(s) * step;  // this segment's real midpoint (the last is shorter)
-                const float tm = t0 + ss + 0.5 * ((s + 1u == n) ? max(len - ss, 0.0) : step);
-                const vec3 q = q_origin + tm * q_dir;
-                const ivec3 b = clamp(ivec3(floor(q)), ivec3(0), ivec3(frame.bricks.xyz) - 1);
-                const uint r = brick_distance[(uint(b.z) * frame.bricks.y + uint(b.y)) * frame.bricks.x + uint(b.x)];
-                if (r == 0u) break;
-                ++iterations;
-                const ivec3 lo_b = b - ivec3(r - 1u);
-                const ivec3 hi_b = b + ivec3(r);
-                // Cubes reaching the first or last brick reach past the volume (clamp-to-edge samples).
-                const vec3 lo = mix(vec3(lo_b), vec3(-1.0e30), lessThanEqual(lo_b, ivec3(0)));
-                const vec3 hi = mix(vec3(hi_b), vec3(1.0e30), greaterThanEqual(hi_b, ivec3(frame.bricks.xyz)));
-                const vec3 te = max((lo - q_origin) * q_inv, (hi - q_origin) * q_inv);
-                const float t_exit = min(te.x, min(te.y, te.z));
-                const float after = ceil((t_exit - t0) / step - 0.5);
-                previous = s;
-                skipped = false;
-                s = after >= float(n) ? n : max(s + 1u, uint(max(after, 0.0)));
-                leapt = true;
-                if (!kSplit) break;
-              }
-              if (s >= n || (!kSplit && leapt)) break;
-            }
             ++iterations;
             const float seg_start = float(s) * step;
             seg_len = (s + 1u == n) ? max(len - seg_start, 0.0) : step;
@@ -205,15 +176,40 @@ void main() {
               found = true;
               break;
             }
+            // A transparent sample: the next one is the x n rule's jump, or
+            // -- further and exact -- past the cube of empty bricks around
+            // this sample (its brick's distance r to the nearest non-empty
+            // brick: the bricks within r - 1 of it are empty too).
             previous = s;
+            uint next = s + 1u;
+            bool jumped = false;
             if (kEss && s >= walk_until && s + 1u < n) {
-              const uint next = min(s + frame.misc.x, n - 1u);
-              skipped = next > s + 1u;
-              s = next;
-            } else {
-              s += 1u;
-              skipped = false;
+              next = min(s + frame.misc.x, n - 1u);
+              jumped = next > s + 1u;
             }
+            if (kGrid) {
+              const vec3 q = q_origin + t * q_dir;
+              const ivec3 b = clamp(ivec3(floor(q)), ivec3(0), ivec3(frame.bricks.xyz) - 1);
+              const uint r = brick_distance[(uint(b.z) * frame.bricks.y + uint(b.y)) * frame.bricks.x + uint(b.x)];
+              if (r > 0u) {
+                const ivec3 lo_b = b - ivec3(r - 1u);
+                const ivec3 hi_b = b + ivec3(r);
+                // Cubes reaching the first or last brick reach past the volume (clamp-to-edge samples).
+                const vec3 lo = mix(vec3(lo_b), vec3(-1.0e30), lessThanEqual(lo_b, ivec3(0)));
+                const vec3 hi = mix(vec3(hi_b), vec3(1.0e30), greaterThanEqual(hi_b, ivec3(frame.bricks.xyz)));
+                const vec3 te = max((lo - q_origin) * q_inv, (hi - q_origin) * q_inv);
+                const float t_exit = min(te.x, min(te.y, te.z));
+                // The first segment whose midpoint is past the exit.
+                const float after = ceil((t_exit - t0) / step - 0.5);
+                const uint leap = after >= float(n) ? n : max(s + 1u, uint(max(after, 0.0)));
+                if (leap >= next) {
+                  next = leap;
+                  jumped = false;  // nothing visible was skipped: no backtracking
+                }
+              }
+            }
+            s = next;
+            skipped = jumped;
             if (!kSplit) break;
           }
           if (found) {

@@ -146,13 +146,13 @@ TEST_CASE("A transparent view counts rays and samples but nothing non-empty", "[
   CHECK(r.counters->samples >= 256);
   CHECK(r.counters->non_empty == 0);
   CHECK(r.counters->ert_rays == 0);
-  SECTION("the occupancy grid skips every brick of it: no samples at all") {
+  SECTION("the occupancy grid leaps out of it after the first sample of each ray") {
     p.ess_grid = true;
     const FrameResult g = render_or_fail(caster, orbit_camera(centred_box(vol.extent()), 0, 0, 0.01),
                                          whole_image(16, 16), p);
     CHECK(g.counters->rays == 256);
-    CHECK(g.counters->samples == 0);
-    CHECK(g.counters->iterations >= 256);  // each ray still looks at its brick
+    CHECK(g.counters->samples == 256);  // no brick is visible: one sample, then past the volume
+    CHECK(g.counters->iterations == 256);
     CHECK(g.image == r.image);
   }
   REQUIRE_NO_VALIDATION_MESSAGES();
