@@ -65,6 +65,7 @@ inline constexpr std::uint32_t kGrid = 5;
 inline constexpr std::uint32_t kPregrad = 6;
 inline constexpr std::uint32_t kSplit = 7;
 inline constexpr std::uint32_t kFootprint = 8;
+inline constexpr std::uint32_t kDirect = 9;
 }  // namespace spec
 
 inline constexpr std::uint32_t kTransferFunctionSize = 1024;

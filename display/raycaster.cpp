@@ -27,6 +27,7 @@ constexpr vk::BindingDecl kBindings[] = {
     {binding::kCounters, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, "counters"},
     {binding::kOccupancy, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, "occupancy"},
     {binding::kGradient, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, "gradient"},
+    {binding::kOutput, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, "output"},
 };
 constexpr vk::BindingDecl kUpscaleBindings[] = {
     {binding::kFrame, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, "frame"},
@@ -81,9 +82,9 @@ RayCaster::RayCaster(vk::Device& device)
     : device_(device),
       raycast_(device, shaders::shader_spirv(shaders::ShaderId::raycast), kBindings,
                {spec::kShading, spec::kErt, spec::kEss, spec::kAdaptive, spec::kCounters, spec::kGrid,
-                spec::kPregrad, spec::kSplit, spec::kFootprint},
+                spec::kPregrad, spec::kSplit, spec::kFootprint, spec::kDirect},
                0, "raycast"),
-      upscale_(device, shaders::shader_spirv(shaders::ShaderId::upscale), kUpscaleBindings, {}, 0, "upscale"),
+      upscale_(device, shaders::shader_spirv(shaders::ShaderId::upscale), kUpscaleBindings, {0, 1}, 0, "upscale"),
       commands_(device, "raycaster.frame"),
       timestamps_(device, kQueryCount, "raycaster.timestamps"),
       linear_sampler_(vk::create_sampler(device, {VK_FILTER_LINEAR, VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE,
@@ -261,6 +262,7 @@ void RayCaster::ensure_frame_buffers(std::size_t lowres_samples, std::size_t til
     output_ = vk::create_buffer(device_, {output_bytes, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
                                           vk::MemoryDomain::Readback, "raycaster.output"});
     upscale_.bind_buffer(binding::kOutput, output_.get());
+    raycast_.bind_buffer(binding::kOutput, output_.get());
   }
 }
 
@@ -354,9 +356,13 @@ Result<FrameResult> RayCaster::render(const Camera& camera, const TileView& view
   std::memcpy(uniforms_.mapped(), &u, sizeof(u));
   uniforms_.flush();
 
+  // Image factor 1 without blend ramps: the samples are the tile's pixels
+  // (low_res_grid), so the ray caster writes them and the upscale pass is skipped.
+  const bool direct = result.grid.width == view.tile.width && result.grid.height == view.tile.height &&
+                      result.grid.origin_x == view.tile.x && result.grid.origin_y == view.tile.y && !blended;
   VkPipeline raycast = raycast_.pipeline({v.shading, v.ert, v.ess, v.adaptive, v.counters, v.grid, v.pregrad, options.split_loop,
-                                            options.footprint});
-  VkPipeline upscale = upscale_.pipeline({});
+                                            options.footprint, direct});
+  VkPipeline upscale = upscale_.pipeline({params.image_factor == 1.0 ? 1u : 0u, blended ? 1u : 0u});
 
   VkCommandBuffer cmd = commands_.begin();
   timestamps_.reset(cmd);
@@ -379,10 +385,12 @@ Result<FrameResult> RayCaster::render(const Camera& camera, const TileView& view
   timestamps_.write(cmd, kRaycastEnd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT);
   vk::memory_barrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
                      VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT);
-  vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, upscale);
-  VkDescriptorSet upscale_set = upscale_.descriptor_set();
-  vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, upscale_.layout(), 0, 1, &upscale_set, 0, nullptr);
-  vkCmdDispatch(cmd, groups(view.tile.width), groups(view.tile.height), 1);
+  if (!direct) {
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, upscale);
+    VkDescriptorSet upscale_set = upscale_.descriptor_set();
+    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, upscale_.layout(), 0, 1, &upscale_set, 0, nullptr);
+    vkCmdDispatch(cmd, groups(view.tile.width), groups(view.tile.height), 1);
+  }
   timestamps_.write(cmd, kUpscaleEnd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT);
   vk::memory_barrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
                      VK_PIPELINE_STAGE_HOST_BIT, VK_ACCESS_HOST_READ_BIT);

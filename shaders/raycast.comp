@@ -26,10 +26,13 @@ layout(constant_id = 5) const bool kGrid = true;     // occupancy-grid skipping
 layout(constant_id = 6) const bool kPregrad = false; // value + gradient from one RGBA fetch
 layout(constant_id = 7) const bool kSplit = false;   // search and composite in separate loops
 layout(constant_id = 8) const bool kFootprint = true; // 4 x 2 pixel blocks per 8 invocations
+layout(constant_id = 9) const bool kDirect = false;   // image factor 1, no blending: write the tile's RGBA8 pixels
 
 layout(set = 0, binding = BINDING_VOLUME) uniform sampler3D volume_tex;
 layout(set = 0, binding = BINDING_TF) uniform sampler1D tf_tex;
 layout(std430, set = 0, binding = BINDING_LOWRES) writeonly buffer LowRes { vec4 lowres_colour[]; };
+// kDirect: the samples are the tile's pixels, written as upscale.comp would (no upscale pass).
+layout(std430, set = 0, binding = BINDING_OUTPUT) writeonly buffer Output { uint output_rgba8[]; };
 // 0 where a brick may hold a sample with opacity > 0, else the Chebyshev
 // distance in bricks to the nearest such brick (display/occupancy_grid.hpp).
 layout(std430, set = 0, binding = BINDING_OCCUPANCY) readonly buffer Occupancy { uint brick_distance[]; };
@@ -242,7 +245,12 @@ void main() {
       }
     }
     const uint index = local.y * frame.lowres.z + local.x;
-    lowres_colour[index] = vec4(colour + (1.0 - opacity) * frame.background.rgb, opacity);
+    const vec4 result = vec4(colour + (1.0 - opacity) * frame.background.rgb, opacity);
+    if (kDirect) {
+      output_rgba8[index] = packUnorm4x8(vec4(result.rgb, 1.0));
+    } else {
+      lowres_colour[index] = result;
+    }
   }
 
   const uint slot = (gl_WorkGroupID.y * gl_NumWorkGroups.x + gl_WorkGroupID.x) % COUNTER_SLOTS;

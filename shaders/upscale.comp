@@ -10,6 +10,10 @@
 
 layout(local_size_x = 8, local_size_y = 8) in;
 
+// Compile-time choices (a runtime branch costs its whole body on llvmpipe):
+layout(constant_id = 0) const bool kIdentity = false;  // image factor 1: one sample per pixel
+layout(constant_id = 1) const bool kBlend = false;     // the tile has edge-blend ramps
+
 layout(std430, set = 0, binding = BINDING_LOWRES) readonly buffer LowRes { vec4 lowres_colour[]; };
 layout(std430, set = 0, binding = BINDING_OUTPUT) writeonly buffer Output { uint output_rgba8[]; };
 
@@ -31,20 +35,25 @@ vec4 fetch(ivec2 global_sample) {
 void main() {
   const uvec2 p = gl_GlobalInvocationID.xy;
   if (p.x >= frame.tile.z || p.y >= frame.tile.w) return;
-  const vec2 wall = vec2(frame.tile.xy + p) + 0.5;
-  const vec2 u = clamp(wall / frame.march.w - 0.5, vec2(0.0), vec2(frame.grid.zw) - 1.0);
-  const vec2 base = floor(u);
-  const vec2 w = u - base;
-  const ivec2 k0 = ivec2(base);
-  const ivec2 k1 = min(k0 + 1, ivec2(frame.grid.zw) - 1);
-  const vec4 top = mix(fetch(k0), fetch(ivec2(k1.x, k0.y)), w.x);
-  const vec4 bottom = mix(fetch(ivec2(k0.x, k1.y)), fetch(k1), w.x);
-  const vec4 c = mix(top, bottom, w.y);
+  vec4 c;
+  if (kIdentity) {
+    c = fetch(ivec2(frame.tile.xy + p));  // what the bilinear weights below give at factor 1
+  } else {
+    const vec2 wall = vec2(frame.tile.xy + p) + 0.5;
+    const vec2 u = clamp(wall / frame.march.w - 0.5, vec2(0.0), vec2(frame.grid.zw) - 1.0);
+    const vec2 base = floor(u);
+    const vec2 w = u - base;
+    const ivec2 k0 = ivec2(base);
+    const ivec2 k1 = min(k0 + 1, ivec2(frame.grid.zw) - 1);
+    const vec4 top = mix(fetch(k0), fetch(ivec2(k1.x, k0.y)), w.x);
+    const vec4 bottom = mix(fetch(ivec2(k0.x, k1.y)), fetch(k1), w.x);
+    c = mix(top, bottom, w.y);
+  }
   const uint index = p.y * frame.tile.z + p.x;
   output_rgba8[index] = packUnorm4x8(vec4(c.rgb, 1.0));
   // With edge blending, a second copy follows the first: the ramped tile as
   // the projector shows it; the unramped one stays for the quality metrics.
-  if (any(notEqual(frame.blend, uvec4(0)))) {
+  if (kBlend) {
     const float weight = ramp(p.x, frame.tile.z, frame.blend.x, frame.blend.y) *
                          ramp(p.y, frame.tile.w, frame.blend.z, frame.blend.w);
     output_rgba8[frame.tile.z * frame.tile.w + index] = packUnorm4x8(vec4(c.rgb * weight, 1.0));

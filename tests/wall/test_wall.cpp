@@ -244,9 +244,11 @@ TEST_CASE("A frame that takes longer than node_lost_ms does not cost the node it
   session->set_state(state);
   REQUIRE(session->wait_for_nodes(kJoin));
   CHECK(session->run_frame().done.size() == 2);
-  state.params.sample_dist = 0.004;  // ~2 s a frame here
+  state.params.sample_dist = 0.004;  // ~2 s a frame here, with no skipping at all
   state.params.ert = false;
   state.params.ess = false;
+  state.params.ess_grid = false;
+  state.params.gradients = GradientSource::Central;
   session->set_state(state);
   const FrameOutcome slow = session->run_frame();
   INFO("slowest node " << slow.slowest_node_ms << " ms");
