@@ -16,7 +16,7 @@
 
 namespace voltune {
 
-inline constexpr std::uint32_t kBrickSize = 8;
+inline constexpr std::uint32_t kBrickSize = 4;  // 4 measured 1-4 % faster than 8 (docs/performance.md)
 
 struct BrickRanges {
   std::array<std::uint32_t, 3> bricks{0, 0, 0};  // bricks per axis

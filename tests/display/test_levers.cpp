@@ -85,7 +85,8 @@ TEST_CASE("Empty bricks hold no voxel whose value the transfer function makes vi
     const auto table = preset_or_fail(preset).bake(kTransferFunctionSize);
     const BrickRanges r = compute_brick_ranges(vol, {});
     const auto occupied = classify_bricks(r, table);
-    REQUIRE(occupied.size() == std::size_t{5} * 3 * 3);
+    REQUIRE(occupied.size() == std::size_t{(40 + kBrickSize - 1) / kBrickSize} * ((24 + kBrickSize - 1) / kBrickSize) *
+                                    ((20 + kBrickSize - 1) / kBrickSize));
     std::size_t empty = 0;
     for (std::uint32_t bz = 0; bz < r.bricks[2]; ++bz)
       for (std::uint32_t by = 0; by < r.bricks[1]; ++by)
