@@ -228,6 +228,11 @@ int run_bench_command(const BenchCommandOptions& o) {
       out["variants"].back()["frame_ms_frames"] = frame_ms[i];
     }
     if (o.json_out) std::ofstream(*o.json_out) << out.dump(2) << "\n";
+    if ((*gpu)->instance.validation_messages() > 0) {
+      std::cerr << "voltune-display bench: the validation layer reported " << (*gpu)->instance.validation_messages()
+                << " message(s)\n";
+      return 1;
+    }
     return 0;
   } catch (const vk::VulkanError& e) {
     std::cerr << "voltune-display bench: Vulkan error: " << e.what() << "\n";

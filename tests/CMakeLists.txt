@@ -30,6 +30,9 @@ set_tests_properties(cli.render PROPERTIES TIMEOUT 300 LABELS cli)
 add_test(NAME cli.export-compare COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/cli/export_compare_cli.sh"
          $<TARGET_FILE:voltune-display>)
 set_tests_properties(cli.export-compare PROPERTIES TIMEOUT 120 LABELS cli)
+add_test(NAME cli.bench COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/cli/bench_cli.sh"
+         $<TARGET_FILE:voltune-display> "${PROJECT_SOURCE_DIR}")
+set_tests_properties(cli.bench PROPERTIES TIMEOUT 120 LABELS cli)
 
 # The float64 CPU oracle (tests/oracle/) and the hard cases compared with it
 # on the Vulkan device (tests/robust/, tag [robust]).
