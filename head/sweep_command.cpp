@@ -23,7 +23,7 @@ CLI::App* add_sweep_command(CLI::App& app, SweepCommandOptions& o) {
   cmd->add_option("--views", o.views, "Views of interest and scene (JSON, see docs/study.md)")->required();
   cmd->add_option("--sample-dist", o.sample_dist, "sampleDist values: LIST (0.5,1,2) or A:B:STEP")->required();
   cmd->add_option("--image-factor", o.image_factor, "imageFactor values: LIST or A:B:STEP")->required();
-  cmd->add_option("--toggle", o.toggles, "Also sweep these on/off: ert,ess,adaptive,shading (each doubles the grid)");
+  cmd->add_option("--toggle", o.toggles, "Also sweep these on/off: ert,ess,adaptive,shading,essGrid,pregrad (each doubles the grid)");
   cmd->add_option("--out", o.out_dir, "Output folder (resumes from its metrics.jsonl)")->capture_default_str();
   cmd->add_option("--frames", o.frames, "Frames per setting (overrides the views file's frames_per_setting)")
       ->check(CLI::Range(1, 1000));

@@ -295,14 +295,15 @@ Table make_table(const Plan& plan, const Indexed& have) {
 Status write_table_csv(const std::string& path, const Plan& plan, const Table& table) {
   std::ofstream out(path);
   if (!out) return make_error("cannot write '" + path + "'");
-  out << "view,view_index,kind,order,sampleDist,imageFactor,ert,ess,adaptive,shading,frames,time_ms,frame_ms,"
+  out << "view,view_index,kind,order,sampleDist,imageFactor,ert,ess,adaptive,shading,essGrid,pregrad,frames,time_ms,frame_ms,"
          "relPerf,psnr,mssim,reference_ms,predicted_ms,pareto_mssim,pareto_psnr\n";
   for (const auto& r : table.rows) {
     const auto b = [](bool x) { return x ? "1" : "0"; };
     out << plan.config.views[r.view].name << ',' << r.view << ',' << (r.reference ? "reference" : "setting") << ','
         << r.order << ',' << num(r.setting.sample_dist) << ',' << num(r.setting.image_factor) << ','
         << b(r.setting.ert) << ',' << b(r.setting.ess) << ',' << b(r.setting.adaptive) << ','
-        << b(r.setting.shading) << ',' << r.summary.frames << ',' << fmt(r.summary.time_ms, 4) << ','
+        << b(r.setting.shading) << ',' << b(r.setting.ess_grid) << ',' << b(r.setting.pregrad) << ','
+        << r.summary.frames << ',' << fmt(r.summary.time_ms, 4) << ','
         << fmt(r.summary.frame_ms, 4) << ',' << fmt(r.rel_perf, 4) << ',' << fmt(r.summary.psnr, 4) << ','
         << fmt(r.summary.mssim, 6) << ',' << fmt(r.summary.reference_ms, 2) << ',' << fmt(r.predicted_ms, 4) << ','
         << b(r.pareto_mssim) << ',' << b(r.pareto_psnr) << '\n';

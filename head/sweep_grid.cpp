@@ -101,6 +101,8 @@ std::string_view to_string(Toggle t) {
     case Toggle::Ess: return "ess";
     case Toggle::Adaptive: return "adaptive";
     case Toggle::Shading: return "shading";
+    case Toggle::EssGrid: return "essGrid";
+    case Toggle::Pregrad: return "pregrad";
   }
   return "?";
 }
@@ -120,7 +122,7 @@ Result<std::vector<Toggle>> parse_toggles(std::string_view text, const std::stri
       found = true;
     }
     if (!found) {
-      return make_error(what + ": unknown toggle '" + std::string(name) + "' (ert, ess, adaptive, shading)");
+      return make_error(what + ": unknown toggle '" + std::string(name) + "' (ert, ess, adaptive, shading, essGrid, pregrad)");
     }
   }
   return out;
@@ -132,6 +134,8 @@ bool Setting::get(Toggle t) const {
     case Toggle::Ess: return ess;
     case Toggle::Adaptive: return adaptive;
     case Toggle::Shading: return shading;
+    case Toggle::EssGrid: return ess_grid;
+    case Toggle::Pregrad: return pregrad;
   }
   return false;
 }
@@ -142,12 +146,15 @@ void Setting::set(Toggle t, bool on) {
     case Toggle::Ess: ess = on; break;
     case Toggle::Adaptive: adaptive = on; break;
     case Toggle::Shading: shading = on; break;
+    case Toggle::EssGrid: ess_grid = on; break;
+    case Toggle::Pregrad: pregrad = on; break;
   }
 }
 
 bool same_setting(const Setting& a, const Setting& b) {
   return close(a.sample_dist, b.sample_dist) && close(a.image_factor, b.image_factor) && a.ert == b.ert &&
-         a.ess == b.ess && a.adaptive == b.adaptive && a.shading == b.shading;
+         a.ess == b.ess && a.adaptive == b.adaptive && a.shading == b.shading && a.ess_grid == b.ess_grid &&
+         a.pregrad == b.pregrad;
 }
 
 std::string label(const Setting& s) {
@@ -161,11 +168,13 @@ std::string label(const Setting& s) {
 
 nlohmann::json to_json(const Setting& s) {
   return {{"sampleDist", s.sample_dist}, {"imageFactor", s.image_factor}, {"ert", s.ert},
-          {"ess", s.ess},                {"adaptive", s.adaptive},        {"shading", s.shading}};
+          {"ess", s.ess},                {"adaptive", s.adaptive},        {"shading", s.shading},
+          {"essGrid", s.ess_grid},       {"pregrad", s.pregrad}};
 }
 
 Setting setting_of(const RenderParams& p) {
-  return {p.sample_dist, p.image_factor, p.ert, p.ess, p.adaptive, p.shading};
+  return {p.sample_dist, p.image_factor, p.ert, p.ess, p.adaptive, p.shading, p.ess_grid,
+          p.gradients != GradientSource::Central};
 }
 
 RenderParams apply_setting(const RenderParams& base, const Setting& s) {
@@ -176,6 +185,10 @@ RenderParams apply_setting(const RenderParams& base, const Setting& s) {
   p.ess = s.ess;
   p.adaptive = s.adaptive;
   p.shading = s.shading;
+  p.ess_grid = s.ess_grid;
+  // pregrad on keeps what the base asked (auto or precomputed); off is the paper's central differences.
+  if (!s.pregrad) p.gradients = GradientSource::Central;
+  else if (base.gradients == GradientSource::Central) p.gradients = GradientSource::Auto;
   return p;
 }
 

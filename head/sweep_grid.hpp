@@ -26,10 +26,13 @@ inline constexpr std::size_t kMaxGridPoints = 10000;
 // `what` names the flag in errors ("--sample-dist: ...").
 Result<std::vector<double>> parse_grid(std::string_view text, const std::string& what);
 
-enum class Toggle { Ert, Ess, Adaptive, Shading };
-inline constexpr std::array<Toggle, 4> kAllToggles = {Toggle::Ert, Toggle::Ess, Toggle::Adaptive, Toggle::Shading};
+// essGrid: occupancy-grid leaps; pregrad: precomputed gradients (off: the
+// paper's central differences) -- docs/raycaster.md.
+enum class Toggle { Ert, Ess, Adaptive, Shading, EssGrid, Pregrad };
+inline constexpr std::array<Toggle, 6> kAllToggles = {Toggle::Ert,     Toggle::Ess,     Toggle::Adaptive,
+                                                      Toggle::Shading, Toggle::EssGrid, Toggle::Pregrad};
 std::string_view to_string(Toggle t);
-// "ert,ess,adaptive,shading" (any subset, any order, no duplicates); "" is
+// "ert,ess,adaptive,shading,essGrid,pregrad" (any subset, any order, no duplicates); "" is
 // the empty list.
 Result<std::vector<Toggle>> parse_toggles(std::string_view text, const std::string& what);
 
@@ -38,6 +41,7 @@ struct Setting {
   double sample_dist = 0.5;
   double image_factor = 1.0;
   bool ert = true, ess = true, adaptive = true, shading = true;
+  bool ess_grid = true, pregrad = true;
 
   bool get(Toggle t) const;
   void set(Toggle t, bool on);

@@ -30,7 +30,7 @@ CLI::App* add_tune_command(CLI::App& app, TuneCommandOptions& o) {
   cmd->add_option("--metric", o.metric, "Quality to maximise: mssim or psnr")->capture_default_str();
   cmd->add_option("--sample-dist", o.sample_dist, "Candidate sampleDist values: LIST or A:B:STEP (default 0.5..4)");
   cmd->add_option("--image-factor", o.image_factor, "Candidate imageFactor values: LIST or A:B:STEP (default 1..4)");
-  cmd->add_option("--toggle", o.toggles, "Also search these on/off: ert,ess,adaptive,shading");
+  cmd->add_option("--toggle", o.toggles, "Also search these on/off: ert,ess,adaptive,shading,essGrid,pregrad");
   cmd->add_option("--view", o.only_views, "Tune for this view of the views file only (repeatable; default: all)");
   cmd->add_option("--out", o.out_dir, "Output folder (metrics.jsonl, tune.json)")->capture_default_str();
   cmd->add_option("--frames", o.frames, "Frames per measurement (overrides the views file's frames_per_setting)")

@@ -25,7 +25,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import matplotlib.ticker  # noqa: E402
 import numpy as np  # noqa: E402
 
-TOGGLES = ["ert", "ess", "adaptive", "shading"]
+TOGGLES = ["ert", "ess", "adaptive", "shading", "essGrid", "pregrad"]
 
 
 def number(text):
@@ -46,7 +46,8 @@ def read_rows(path):
                     "reference_ms", "predicted_ms"):
             r[key] = number(r[key])
         for key in TOGGLES + ["pareto_mssim", "pareto_psnr"]:
-            r[key] = r[key] == "1"
+            # essGrid and pregrad came later: older tables ran with both on.
+            r[key] = r.get(key, "1" if key in ("essGrid", "pregrad") else "0") == "1"
     return rows
 
 

@@ -151,7 +151,7 @@ TEST_CASE("sweep grid: toggles and settings in setting order", "[head.sweep]") {
   CHECK(parse_toggles("", "--toggle")->empty());
   CHECK(parse_toggles("ert,ert", "--toggle").error().message == "--toggle: 'ert' is listed twice");
   CHECK(parse_toggles("ert,gamma", "--toggle").error().message ==
-        "--toggle: unknown toggle 'gamma' (ert, ess, adaptive, shading)");
+        "--toggle: unknown toggle 'gamma' (ert, ess, adaptive, shading, essGrid, pregrad)");
 
   RenderParams base;  // ert, ess, adaptive, shading on
   auto settings = grid_settings({{0.5, 1.0}, {1.0, 2.0, 4.0}, {Toggle::Ert, Toggle::Shading}}, base);
@@ -164,7 +164,7 @@ TEST_CASE("sweep grid: toggles and settings in setting order", "[head.sweep]") {
   CHECK(same_setting((*settings)[6], {0.5, 1.0, false, true, true, true}));
   CHECK(same_setting((*settings)[12], {0.5, 1.0, true, true, true, false}));
   CHECK(same_setting((*settings)[23], {1.0, 4.0, false, true, true, false}));
-  CHECK(label((*settings)[23]) == "sd=1 f=4 -ert ess adaptive -shading");
+  CHECK(label((*settings)[23]) == "sd=1 f=4 -ert ess adaptive -shading essGrid pregrad");
 
   CHECK(grid_settings({{0.5}, {0.5}, {}}, base).error().message.find("--image-factor: imageFactor = 0.5") == 0);
   CHECK(grid_settings({{0.0001}, {1}, {}}, base).error().message.find("--sample-dist: sampleDist") == 0);
@@ -415,7 +415,7 @@ TEST_CASE("sweep table: medians, relPerf, fronts, the multiplicative check, the 
   CHECK_FALSE(table.rows[9].pareto_psnr);
 
   const std::string md = table_markdown(plan, table);
-  CHECK(md.find("| side | 1 | 0.5 | 2 | ert ess adaptive shading | 2 | 100.00 |") != std::string::npos);
+  CHECK(md.find("| side | 1 | 0.5 | 2 | ert ess adaptive shading essGrid pregrad | 2 | 100.00 |") != std::string::npos);
   CHECK(md.find("| oblique | ref |") != std::string::npos);
   CHECK(md.find("median |error| 0.0 %") != std::string::npos);
   const auto dir = temp_dir("table");
@@ -425,7 +425,7 @@ TEST_CASE("sweep table: medians, relPerf, fronts, the multiplicative check, the 
   std::getline(csv, header);
   std::getline(csv, first);
   CHECK(header.find("view,view_index,kind,order,sampleDist,imageFactor") == 0);
-  CHECK(first.find("side,0,reference,0,0.5,1,0,0,0,1,2,800.0000,") == 0);
+  CHECK(first.find("side,0,reference,0,0.5,1,0,0,0,1,1,0,2,800.0000,") == 0);  // the reference: grid on, central gradients
   CHECK(first.find(",inf,1.000000,") != std::string::npos);
   std::filesystem::remove_all(dir);
 
@@ -460,4 +460,24 @@ TEST_CASE("sweep progress line with ETA", "[head.sweep]") {
   CHECK(out.find("3/10") != std::string::npos);
   CHECK(out.find("4/10") != std::string::npos);  // the final line
   CHECK(out.find('\r') == std::string::npos);
+}
+
+TEST_CASE("sweep toggles essGrid and pregrad map to the lever parameters", "[head.sweep]") {
+  RenderParams base;  // gradients auto, grid on
+  Setting s = setting_of(base);
+  CHECK(s.ess_grid);
+  CHECK(s.pregrad);
+  s.set(Toggle::EssGrid, false);
+  s.set(Toggle::Pregrad, false);
+  const RenderParams off = apply_setting(base, s);
+  CHECK_FALSE(off.ess_grid);
+  CHECK(off.gradients == GradientSource::Central);
+  CHECK_FALSE(setting_of(off).pregrad);
+  s.set(Toggle::Pregrad, true);
+  CHECK(apply_setting(off, s).gradients == GradientSource::Auto);  // on again: the scene's choice
+  base.gradients = GradientSource::Precomputed;
+  CHECK(apply_setting(base, s).gradients == GradientSource::Precomputed);  // on keeps an explicit request
+  const auto t = parse_toggles("pregrad,essGrid", "--toggle");
+  REQUIRE(t.ok());
+  CHECK(t->size() == 2);
 }
