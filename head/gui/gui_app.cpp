@@ -1,0 +1,683 @@
+#include "head/gui/gui_app.hpp"
+
+#include <signal.h>
+#include <sys/resource.h>
+
+#include <atomic>
+#include <csignal>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <deque>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <thread>
+
+#define GLFW_INCLUDE_NONE
+#include <GLFW/glfw3.h>
+#include <imgui.h>
+#include <nlohmann/json.hpp>
+
+#include "common/image.hpp"
+#include "common/record_store.hpp"
+#include "common/statistics.hpp"
+#include "display/present/window.hpp"
+#include "display/vk/check.hpp"
+#include "head/gui/bookmarks.hpp"
+#include "head/gui/camera_control.hpp"
+#include "head/gui/gui_renderer.hpp"
+#include "head/gui/gui_script.hpp"
+#include "head/gui/panels.hpp"
+#include "head/gui/pcp_view.hpp"
+#include "head/gui/preview_view.hpp"
+#include "head/gui/wall_link.hpp"
+
+
+namespace voltune::gui {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double ms_between(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double, std::milli>(b - a).count();
+}
+
+// Ctrl-C / SIGTERM close the window like its close button: the daemons of
+// --demo are told to quit and reaped.
+std::atomic<bool> g_stop{false};
+extern "C" void on_stop_signal(int) { g_stop = true; }
+
+// Key presses as GLFW reports them. ImGui 1.86 samples key state once per
+// frame, so a tap shorter than a frame would be lost; this queue keeps it.
+struct KeyPress {
+  int key = 0;
+  int mods = 0;
+};
+std::vector<KeyPress> g_keys;
+GLFWkeyfun g_previous_key_callback = nullptr;
+extern "C" void on_key(GLFWwindow* window, int key, int scancode, int action, int mods) {
+  if (action == GLFW_PRESS || action == GLFW_REPEAT) {
+    if (g_keys.size() < 256) g_keys.push_back({key, mods});
+  }
+  if (g_previous_key_callback != nullptr) g_previous_key_callback(window, key, scancode, action, mods);
+}
+constexpr std::size_t kSparkline = 240;
+
+// Timing samples of the run: all frames, and the frames with a full plot
+// (every node's history full), which is what the performance target is about.
+struct Samples {
+  // Per GUI frame, by name; frame_interval_ms sets the frame rate.
+  std::map<std::string, std::vector<double>> series;
+  std::size_t frames() const {
+    const auto it = series.find("frame_interval_ms");
+    return it == series.end() ? 0 : it->second.size();
+  }
+  void add(const std::vector<std::pair<const char*, double>>& values) {
+    if (frames() >= 200000) return;
+    for (const auto& [name, v] : values) series[name].push_back(v);
+  }
+  nlohmann::json to_json() const {
+    nlohmann::json j;
+    j["gui_frames"] = frames();
+    for (const auto& [name, v] : series) {
+      if (v.empty()) continue;
+      j[name] = {{"median", median(v)}, {"p99", percentile(v, 99.0)}, {"max", *std::max_element(v.begin(), v.end())}};
+    }
+    const double med = j.contains("frame_interval_ms") ? j["frame_interval_ms"]["median"].get<double>() : 0.0;
+    j["gui_fps_median"] = med > 0.0 ? 1000.0 / med : 0.0;
+    return j;
+  }
+};
+
+ImageRGBA8 crop(const ImageRGBA8& image, ScreenRect r, float scale) {
+  const auto clampu = [](float v, std::uint32_t hi) {
+    return static_cast<std::uint32_t>(std::clamp(std::lround(v), 0l, static_cast<long>(hi)));
+  };
+  const std::uint32_t x0 = clampu(r.x * scale, image.width), y0 = clampu(r.y * scale, image.height);
+  const std::uint32_t x1 = clampu((r.x + r.w) * scale, image.width), y1 = clampu((r.y + r.h) * scale, image.height);
+  ImageRGBA8 out(std::max(1u, x1 - x0), std::max(1u, y1 - y0));
+  for (std::uint32_t y = 0; y < out.height && y0 + y < image.height; ++y) {
+    for (std::uint32_t x = 0; x < out.width && x0 + x < image.width; ++x) {
+      std::copy_n(image.at(x0 + x, y0 + y), 4, out.at(x, y));
+    }
+  }
+  return out;
+}
+
+nlohmann::json rect_json(ScreenRect r, float scale) {
+  return {std::lround(r.x * scale), std::lround(r.y * scale), std::lround(r.w * scale), std::lround(r.h * scale)};
+}
+
+class GuiApp {
+ public:
+  GuiApp(const GuiOptions& o, const WallConfig& wall, Box box, CameraPose home, RenderParams params,
+         std::string tf_name, std::vector<GuiAction> script, Bookmarks bookmarks)
+      : o_(o), wall_(wall), box_(box), control_(home), params_(params), tf_name_(std::move(tf_name)),
+        script_(std::move(script)), bookmarks_(std::move(bookmarks)) {
+    bookmark_state_.path = o.bookmarks;
+    model_.set_history_frames(o.history);
+  }
+
+  int run(Window& window, GuiRenderer& renderer, const protocol::State& initial);
+
+ private:
+  void camera_input(const ScreenRect& preview);
+  void apply_script();
+  void side_panel(const ScreenRect& area_rect, float width);
+  void plot_window(const ScreenRect& area, const ScreenRect& preview);
+  void go_back(const pcp::SelectedFrame& frame);
+  std::string next_export(const char* stem, const char* ext);
+  Status export_csv(const std::string& path);
+  void print_summary(const nlohmann::json& stats) const;
+
+  const GuiOptions& o_;
+  const WallConfig& wall_;
+  Box box_;
+  CameraControl control_;
+  RenderParams params_;
+  std::string tf_name_;
+  std::vector<GuiAction> script_;
+  std::size_t script_next_ = 0;
+  Bookmarks bookmarks_;
+  BookmarkPanelState bookmark_state_;
+  pcp::PcpModel model_;
+  std::unique_ptr<WallLink> link_;
+  PcpView pcp_view_;
+  ViewSettings view_;
+  std::map<std::uint64_t, CameraPose> frame_poses_;  // frame id -> the pose it was requested with
+  std::vector<pcp::SelectedFrame> selected_;
+
+  enum class DragMode { None, Orbit, Pan } drag_ = DragMode::None;
+  ScreenRect plot_rect_, plot_window_rect_;
+  bool plot_visible_ = false;
+  std::optional<std::string> pending_plot_export_;
+  std::optional<std::string> pending_window_export_;  // F12: the whole window
+  std::optional<Clock::time_point> preview_dirty_since_;
+  std::string status_;
+
+  // Figures shown on screen.
+  double fps_ = 0.0, head_ms_ = 0.0, records_ms_ = 0.0, plot_ms_ = 0.0, tiles_ms_ = 0.0, work_ms_ = 0.0;
+  double render_ms_ = 0.0, wall_cpu_ms_ = 0.0;
+  ImageRGBA8 preview_image_;  // the GUI thread's copy of the wall preview
+  std::deque<float> head_history_;
+  std::deque<Clock::time_point> frame_starts_;
+  Samples all_, full_plot_;
+  std::uint64_t exports_ = 0;
+  bool layered_ = false;  // the plot's lines as a renderer layer
+};
+
+std::string GuiApp::next_export(const char* stem, const char* ext) {
+  char name[64];
+  std::snprintf(name, sizeof(name), "%s-%03llu.%s", stem, static_cast<unsigned long long>(++exports_), ext);
+  return (std::filesystem::path(o_.out_dir) / name).string();
+}
+
+Status GuiApp::export_csv(const std::string& path) {
+  std::vector<MetricRecord> records;
+  for (const auto& s : model_.selected_frames()) {
+    if (!s.node_id.empty()) {
+      if (const MetricRecord* r = link_->record(s.node_id, s.frame_id)) records.push_back(*r);
+    } else {
+      for (auto& r : link_->records_of_frame(s.frame_id)) records.push_back(std::move(r));
+    }
+  }
+  if (auto st = write_csv(path, records); !st) return st;
+  status_ = "wrote " + std::to_string(records.size()) + " records to " + path;
+  return ok_status();
+}
+
+void GuiApp::go_back(const pcp::SelectedFrame& s) {
+  const MetricRecord* r = nullptr;
+  if (!s.node_id.empty()) {
+    r = link_->record(s.node_id, s.frame_id);
+  } else if (auto all = link_->records_of_frame(s.frame_id); !all.empty()) {
+    r = link_->record(all.front().node, s.frame_id);
+  }
+  params_ = r != nullptr ? r->params : s.params;
+  link_->set_params(params_);
+  if (auto it = frame_poses_.find(s.frame_id); it != frame_poses_.end()) {
+    control_.set_pose(it->second);
+  } else if (r != nullptr) {
+    link_->set_camera(r->camera);  // a frame of an earlier session: its exact camera
+  }
+  status_ = "back to frame " + std::to_string(s.frame_id) + "'s setting";
+}
+
+void GuiApp::camera_input(const ScreenRect& preview) {
+  const ImGuiIO& io = ImGui::GetIO();
+  const bool over_preview = !io.WantCaptureMouse && preview.contains(io.MousePos.x, io.MousePos.y);
+  if (over_preview && ImGui::IsMouseClicked(ImGuiMouseButton_Left)) drag_ = DragMode::Orbit;
+  if (over_preview && (ImGui::IsMouseClicked(ImGuiMouseButton_Right) || ImGui::IsMouseClicked(ImGuiMouseButton_Middle))) {
+    drag_ = DragMode::Pan;
+  }
+  if (drag_ == DragMode::Orbit) {
+    if (!ImGui::IsMouseDown(ImGuiMouseButton_Left)) {
+      drag_ = DragMode::None;
+    } else {
+      control_.orbit_drag(io.MouseDelta.x, io.MouseDelta.y);
+    }
+  } else if (drag_ == DragMode::Pan) {
+    if (!ImGui::IsMouseDown(ImGuiMouseButton_Right) && !ImGui::IsMouseDown(ImGuiMouseButton_Middle)) {
+      drag_ = DragMode::None;
+    } else {
+      control_.pan_drag(io.MouseDelta.x, io.MouseDelta.y, preview.h, box_);
+    }
+  }
+  if (over_preview && io.MouseWheel != 0.0f) control_.zoom_steps(static_cast<double>(io.MouseWheel));
+  std::vector<KeyPress> keys;
+  keys.swap(g_keys);
+  if (io.WantCaptureKeyboard) return;  // typing into a field
+  using Key = CameraControl::Key;
+  for (const KeyPress& k : keys) {
+    const bool shift = (k.mods & GLFW_MOD_SHIFT) != 0;
+    switch (k.key) {
+      case GLFW_KEY_LEFT: control_.key(shift ? Key::PanLeft : Key::Left, box_); break;
+      case GLFW_KEY_RIGHT: control_.key(shift ? Key::PanRight : Key::Right, box_); break;
+      case GLFW_KEY_UP: control_.key(shift ? Key::PanUp : Key::Up, box_); break;
+      case GLFW_KEY_DOWN: control_.key(shift ? Key::PanDown : Key::Down, box_); break;
+      case GLFW_KEY_EQUAL: case GLFW_KEY_KP_ADD: case GLFW_KEY_PAGE_UP: control_.key(Key::ZoomIn, box_); break;
+      case GLFW_KEY_MINUS: case GLFW_KEY_KP_SUBTRACT: case GLFW_KEY_PAGE_DOWN: control_.key(Key::ZoomOut, box_); break;
+      case GLFW_KEY_R: case GLFW_KEY_HOME: control_.key(Key::Reset, box_); break;
+      case GLFW_KEY_H: view_.show_plot = !view_.show_plot; break;
+      case GLFW_KEY_B: view_.tile_borders = !view_.tile_borders; break;
+      case GLFW_KEY_Z: view_.blend_zones = !view_.blend_zones; break;
+      case GLFW_KEY_P: view_.pause_wall = !view_.pause_wall; break;
+      case GLFW_KEY_C: link_->capture_reference(); break;
+      case GLFW_KEY_G:
+        model_.set_aggregation(model_.aggregation() == pcp::Aggregation::PerNode ? pcp::Aggregation::Global
+                                                                                  : pcp::Aggregation::PerNode);
+        break;
+      case GLFW_KEY_ESCAPE: model_.clear_brushes(); break;
+      case GLFW_KEY_F12: pending_window_export_ = next_export("window", "png"); break;
+      default: break;
+    }
+  }
+}
+
+void GuiApp::apply_script() {
+  while (script_next_ < script_.size() && script_[script_next_].frame <= link_->stats().full_frames) {
+    const GuiAction& a = script_[script_next_++];
+    if (a.camera) control_.set_pose({*a.camera, glm::dvec3(0.0)});
+    if (!a.params.empty()) {
+      if (auto p = apply_params(params_, a.params, "script params"); p) {
+        params_ = *p;
+        link_->set_params(params_);
+      } else {
+        status_ = p.error().message;
+      }
+    }
+    if (a.tf) {
+      if (auto tf = load_transfer_function(*a.tf); tf) {
+        tf_name_ = *a.tf;
+        link_->set_transfer_function(*tf);
+      }
+    }
+    if (a.capture_reference) link_->capture_reference();
+    if (a.clear) model_.clear();
+    if (a.history) model_.set_history_frames(*a.history);
+    if (a.aggregation) {
+      model_.set_aggregation(*a.aggregation == "global" ? pcp::Aggregation::Global : pcp::Aggregation::PerNode);
+    }
+    if (a.colour) {
+      model_.set_colour_mode(*a.colour == "chronological" ? pcp::ColourMode::Chronological : pcp::ColourMode::ByNode);
+    }
+    if (a.clear_brushes) model_.clear_brushes();
+    if (a.brush) {
+      const auto id = *pcp::axis_by_key(a.brush->axis);
+      model_.set_visible(id, true);
+      model_.add_brush_normalised(id, a.brush->t0, a.brush->t1);
+    }
+    if (a.bookmark) {
+      bookmarks_.save(*a.bookmark, control_.pose());
+      if (!bookmark_state_.path.empty()) (void)bookmarks_.write(bookmark_state_.path);
+    }
+    if (a.recall) {
+      if (auto pose = bookmarks_.recall(*a.recall)) control_.set_pose(*pose);
+    }
+    if (a.export_csv) {
+      if (auto st = export_csv(*a.export_csv); !st) status_ = st.error().message;
+    }
+    if (a.export_plot) pending_plot_export_ = *a.export_plot;
+    std::fprintf(stderr, "[voltune-head gui] script: action for frame %llu done\n",
+                 static_cast<unsigned long long>(a.frame));
+  }
+}
+
+void GuiApp::side_panel(const ScreenRect& r, float width) {
+  ImGui::SetNextWindowPos(ImVec2(r.w, 0.0f));
+  ImGui::SetNextWindowSize(ImVec2(width, r.h));
+  // No background of its own: the cleared frame has the window colour.
+  const ImGuiWindowFlags flags = ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse |
+                                 ImGuiWindowFlags_NoSavedSettings | ImGuiWindowFlags_NoBringToFrontOnFocus |
+                                 ImGuiWindowFlags_NoBackground;
+  const std::string title = "voltune-head: " + wall_.name + "###side";
+  ImGui::Begin(title.c_str(), nullptr, flags);
+  const WallStats& st = link_->stats();
+  ImGui::Text("GUI %.0f fps   head %.2f ms/frame", fps_, head_ms_);
+  if (ImGui::IsItemHovered()) {
+    ImGui::SetTooltip("head, on the GUI thread: collecting the records (hand-over from the wall thread, into the\n"
+                      "plot and the store) %.2f ms + plot (layout, draw list) %.2f ms.\n"
+                      "The wall thread receives and parses the messages (CPU %.2f ms since the last frame), of which\n"
+                      "preview tiles %.2f ms, beside it. Whole GUI frame (without sleep) %.2f ms, of which Vulkan\n"
+                      "render and present %.2f ms",
+                      records_ms_, plot_ms_, wall_cpu_ms_, tiles_ms_, work_ms_, render_ms_);
+  }
+  ImGui::Text("  records %.2f + plot %.2f ms", records_ms_, plot_ms_);
+  ImGui::TextDisabled("  wall thread: CPU %.2f ms, of which tiles %.2f", wall_cpu_ms_, tiles_ms_);
+  if (!head_history_.empty()) {
+    std::vector<float> h(head_history_.begin(), head_history_.end());
+    ImGui::PlotLines("##head_ms", h.data(), static_cast<int>(h.size()), 0, "head ms per frame", 0.0f, 2.0f,
+                     ImVec2(ImGui::GetContentRegionAvail().x, 36.0f));
+  }
+  ImGui::Text("wall: frame %llu, %.0f ms, %.1f fps", static_cast<unsigned long long>(st.last_frame_id), st.wall_ms,
+              st.wall_fps);
+  if (ImGui::IsItemHovered()) {
+    ImGui::SetTooltip("slowest node's frame time of the last frame; frame lock %.1f ms, of which %.1f ms overhead",
+                      st.lock_ms, st.lock_overhead_ms);
+  }
+  ImGui::Text("input: %llu events -> %llu states", static_cast<unsigned long long>(st.input_events),
+              static_cast<unsigned long long>(st.state_broadcasts));
+  if (ImGui::IsItemHovered()) {
+    ImGui::SetTooltip("camera and parameter changes are coalesced: one state per wall frame at most\n"
+                      "(the last broadcast folded %u changes)", st.last_coalesced);
+  }
+  const auto& pose = control_.pose();
+  ImGui::Text("camera: orbit:%.0f,%.0f,%.2f%s", pose.orbit.azimuth, pose.orbit.elevation, pose.orbit.distance,
+              pose.pan == glm::dvec3(0.0) ? "" : " (panned)");
+  if (!status_.empty()) ImGui::TextWrapped("%s", status_.c_str());
+  ImGui::Checkbox("pause the wall", &view_.pause_wall);
+
+  if (ImGui::CollapsingHeader("Parameters", ImGuiTreeNodeFlags_DefaultOpen)) {
+    const ParameterRequest req = parameter_panel(params_, tf_name_, *link_);
+    if (req.params_changed) link_->set_params(params_);
+    if (req.tf_changed) {
+      if (auto tf = load_transfer_function(tf_name_); tf) link_->set_transfer_function(*tf);
+    }
+    if (req.capture_reference) link_->capture_reference();
+    if (req.clear_measurements) link_->clear_measurements();
+  }
+  if (ImGui::CollapsingHeader("Views of interest")) {
+    if (auto pose_to = bookmark_panel(bookmarks_, bookmark_state_, control_.pose())) control_.set_pose(*pose_to);
+  }
+  if (ImGui::CollapsingHeader("Nodes", ImGuiTreeNodeFlags_DefaultOpen)) node_panel(*link_);
+  if (ImGui::CollapsingHeader("Plot")) {
+    const PlotRequest req = plot_panel(model_, view_);
+    if (req.clear_history) model_.clear();
+    if (req.export_png) pending_plot_export_ = next_export("plot", "png");
+    if (req.export_csv) {
+      if (auto s = export_csv(next_export("selected", "csv")); !s) status_ = s.error().message;
+    }
+  }
+  if (ImGui::CollapsingHeader("Selected frames", ImGuiTreeNodeFlags_DefaultOpen)) {
+    selected_ = model_.selected_frames();
+    ImGui::BeginChild("selected_child", ImVec2(0.0f, std::max(120.0f, ImGui::GetContentRegionAvail().y - 4.0f)));
+    if (auto go = selection_panel(selected_, model_.has_active_brushes())) go_back(*go);
+    ImGui::EndChild();
+  }
+  if (ImGui::CollapsingHeader("Keys and mouse")) {
+    ImGui::TextWrapped(
+        "Preview: left drag orbit, right/middle drag pan, wheel zoom. Arrows orbit, Shift+arrows pan, +/- or "
+        "PgUp/PgDn zoom, R/Home reset view. H plot on/off, B tile borders, Z blend zones, P pause wall, "
+        "C capture reference, G per node / whole wall, Esc clear brushes, F12 screenshot. Plot: drag along an axis to brush, click "
+        "an axis to clear its brushes, drag a label to move the axis, right-click an axis for its menu.");
+  }
+  ImGui::End();
+}
+
+void GuiApp::plot_window(const ScreenRect& area, const ScreenRect& preview) {
+  plot_visible_ = false;
+  if (!view_.show_plot) return;
+  const float top = preview.y + preview.h * 0.72f;
+  ImGui::SetNextWindowPos(ImVec2(area.x + 8.0f, top), ImGuiCond_FirstUseEver);
+  ImGui::SetNextWindowSize(ImVec2(area.w - 16.0f, std::max(200.0f, area.h - top - 8.0f)), ImGuiCond_FirstUseEver);
+  char title[160];
+  std::snprintf(title, sizeof(title), "Parallel coordinates: %zu lines, %zu axes, %.2f ms###pcp",
+                pcp_view_.lines_drawn(), model_.visible_axes().size(), pcp_view_.last_ms());
+  // The background is the renderer's: the preview under the plot is shown
+  // dimmed by plot_alpha, elsewhere the cleared frame is the window colour.
+  if (ImGui::Begin(title, &view_.show_plot,
+                   ImGuiWindowFlags_NoScrollbar | ImGuiWindowFlags_NoSavedSettings | ImGuiWindowFlags_NoBackground)) {
+    PcpView::legend(model_);
+    plot_ms_ = pcp_view_.draw(model_, {}, layered_);
+    plot_rect_ = pcp_view_.canvas();
+    const ImVec2 p = ImGui::GetWindowPos(), s = ImGui::GetWindowSize();
+    plot_window_rect_ = {p.x, p.y, s.x, s.y};
+    plot_visible_ = true;
+  }
+  ImGui::End();
+}
+
+void GuiApp::print_summary(const nlohmann::json& stats) const {
+  const auto fig = [&](const char* group, const char* key, const char* what) {
+    const auto& g = stats[group];
+    if (!g.contains(key) || g[key].is_null()) return;
+    std::printf("  %-34s median %7.3f   p99 %7.3f   max %7.3f\n", what, g[key]["median"].get<double>(),
+                g[key]["p99"].get<double>(), g[key]["max"].get<double>());
+  };
+  for (const char* group : {"all_frames", "full_plot_frames"}) {
+    if (stats[group]["gui_frames"].get<std::size_t>() == 0) continue;
+    std::printf("voltune-head gui: %s: %zu GUI frames, %.1f fps (median)\n", group,
+                stats[group]["gui_frames"].get<std::size_t>(), stats[group]["gui_fps_median"].get<double>());
+    fig(group, "head_ms", "head ms (records + plot)");
+    fig(group, "records_ms", "  records ms (hand-over, into plot)");
+    fig(group, "plot_ms", "  plot ms (layout, draw list)");
+    fig(group, "frame_work_ms", "GUI frame work ms (without sleep)");
+    fig(group, "render_ms", "  of which render + present ms");
+    fig(group, "wall_thread_cpu_ms", "wall thread: CPU ms (beside the GUI)");
+    fig(group, "wall_thread_tiles_ms", "  of which tiles decode ms");
+  }
+}
+
+int GuiApp::run(Window& window, GuiRenderer& renderer, const protocol::State& initial) {
+  const auto [fb0w, fb0h] = window.framebuffer_size();
+  auto link = WallLink::open(wall_, initial, model_, std::max(1u, fb0w * 2 / 3));
+  if (!link) {
+    std::cerr << "voltune-head gui: " << link.error().message << "\n";
+    return 1;
+  }
+  link_ = std::move(link).value();
+  layered_ = renderer.layers_supported();
+  const auto started = Clock::now();
+  auto last_frame = started;
+  std::optional<Clock::time_point> finish_since;
+  std::optional<std::uint64_t> finish_frame;
+  bool all_joined_once = false;
+  bool screenshot_taken = false;
+  int rc = 0;
+  const double frame_budget_ms = o_.max_fps > 0.0 ? 1000.0 / o_.max_fps : 0.0;
+  std::uint64_t gui_frames = 0;
+  double cpu_ms_at_loop = 0.0;
+  {
+    rusage usage{};
+    getrusage(RUSAGE_SELF, &usage);
+    cpu_ms_at_loop = static_cast<double>(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) * 1000.0 +
+                     static_cast<double>(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec) / 1000.0;
+  }
+  const std::size_t full_lines = wall_.nodes.size() * std::max<std::size_t>(1, model_.history_frames());
+
+  while (!window.should_close() && !g_stop) {
+    const auto frame_start = Clock::now();
+    ++gui_frames;
+    window.poll_events();
+    renderer.begin_frame(o_.frames > 0);  // --frames: a script drives, not the pointer
+    const ImGuiIO& io = ImGui::GetIO();
+    const float scale = io.DisplayFramebufferScale.x > 0.0f ? io.DisplayFramebufferScale.x : 1.0f;
+    const float side = std::clamp(io.DisplaySize.x * 0.3f, 300.0f, 440.0f);
+    const ScreenRect area{0.0f, 0.0f, std::max(1.0f, io.DisplaySize.x - side), io.DisplaySize.y};
+    const ScreenRect preview = fit_preview(wall_, area);
+    const auto preview_width = static_cast<std::uint32_t>(std::max(1l, std::lround(preview.w * scale)));
+
+    camera_input(preview);
+    if (control_.changed()) link_->set_camera(camera_of(control_.pose(), box_), control_.take_changes());
+    // After the last counted frame (--frames) the wall stops, so the screenshot shows those frames.
+    link_->set_paused(view_.pause_wall || finish_frame.has_value());
+    for (const std::uint64_t requested : link_->update(preview_width)) frame_poses_[requested] = control_.pose();
+    while (frame_poses_.size() > 4096) frame_poses_.erase(frame_poses_.begin());
+    records_ms_ = link_->timings().update_ms;
+    tiles_ms_ = link_->timings().wall_thread_tiles_ms;
+    wall_cpu_ms_ = link_->timings().wall_thread_cpu_ms;
+    apply_script();
+
+    plot_ms_ = 0.0;
+    plot_window(area, preview);
+    draw_preview_overlays(ImGui::GetBackgroundDrawList(), preview, *link_, view_,
+                          plot_visible_ ? plot_window_rect_ : ScreenRect{});
+    side_panel(area, side);
+    ImGui::Render();
+    // A new picture goes to the GPU once a wall frame's tiles are all in (or
+    // 100 ms after the first of them), not once per tile.
+    bool upload = false;
+    if (link_->preview().changed) {
+      if (!preview_dirty_since_) preview_dirty_since_ = Clock::now();
+      std::uint64_t newest = 0, oldest_live = ~std::uint64_t{0};
+      for (std::size_t i = 0; i < wall_.nodes.size(); ++i) {
+        newest = std::max(newest, link_->preview().node_frames[i]);
+        if (link_->nodes()[i].live) oldest_live = std::min(oldest_live, link_->preview().node_frames[i]);
+      }
+      const bool frame_complete = oldest_live >= newest && link_->plot_frame() >= newest;
+      if (frame_complete || ms_between(*preview_dirty_since_, Clock::now()) > 1000.0) {
+        upload = link_->take_preview(preview_image_);
+        preview_dirty_since_.reset();
+      }
+    } else if (preview_image_.width == 0) {
+      upload = link_->take_preview(preview_image_);
+    }
+    renderer.set_preview(preview_image_, upload, preview, plot_visible_ ? plot_window_rect_ : ScreenRect{},
+                         view_.plot_alpha);
+    renderer.set_layer(plot_visible_ && layered_ ? pcp_view_.line_layer() : nullptr, pcp_view_.line_layer_key(),
+                       plot_rect_);
+
+    // --frames: after the last full wall frame, wait for its tiles, then take the screenshot.
+    bool take_screenshot = false;
+    if (o_.frames > 0 && !finish_frame && link_->stats().full_frames >= o_.frames) {
+      finish_frame = link_->stats().last_frame_id;
+      finish_since = Clock::now();
+    }
+    if (finish_frame) {
+      bool tiles_in = true;
+      for (std::size_t i = 0; i < wall_.nodes.size(); ++i) {
+        tiles_in = tiles_in && link_->preview().node_frames[i] >= *finish_frame && !link_->preview().changed;
+      }
+      take_screenshot = (tiles_in && ms_between(*finish_since, Clock::now()) > 150.0) ||
+                        ms_between(*finish_since, Clock::now()) > 3000.0;
+    }
+    const bool capture = take_screenshot || pending_plot_export_.has_value() || pending_window_export_.has_value();
+    ImageRGBA8 frame_image;
+    const auto render_start = Clock::now();
+    const bool rendered = renderer.render(capture ? &frame_image : nullptr);
+    render_ms_ = ms_between(render_start, Clock::now());
+    if (capture && rendered && frame_image.width > 0) {
+      if (pending_plot_export_) {
+        if (!plot_visible_) {
+          status_ = "plot export: the plot is hidden";
+        } else if (auto s = write_png(*pending_plot_export_, crop(frame_image, plot_window_rect_, scale)); !s) {
+          status_ = s.error().message;
+        } else {
+          status_ = "wrote the plot to " + *pending_plot_export_;
+        }
+        pending_plot_export_.reset();
+      }
+      if (pending_window_export_) {
+        auto s = write_png(*pending_window_export_, frame_image);
+        status_ = s ? "wrote the window to " + *pending_window_export_ : s.error().message;
+        pending_window_export_.reset();
+      }
+      if (take_screenshot) {
+        if (!o_.screenshot.empty()) {
+          if (auto s = write_png(o_.screenshot, frame_image); !s) {
+            std::cerr << "voltune-head gui: " << s.error().message << "\n";
+            rc = 1;
+          } else {
+            std::printf("voltune-head gui: wrote %s (%ux%u)\n", o_.screenshot.c_str(), frame_image.width,
+                        frame_image.height);
+          }
+          nlohmann::json layout;
+          layout["window"] = {frame_image.width, frame_image.height};
+          layout["preview"] = rect_json(preview, scale);
+          layout["plot"] = plot_visible_ ? rect_json(plot_rect_, scale) : nlohmann::json(nullptr);
+          layout["plot_window"] = plot_visible_ ? rect_json(plot_window_rect_, scale) : nlohmann::json(nullptr);
+          layout["side_panel"] = rect_json({area.w, 0.0f, side, area.h}, scale);
+          for (std::size_t i = 0; i < wall_.nodes.size(); ++i) {
+            const auto c = pcp::node_colour(i);
+            layout["node_colours"].push_back({std::lround(c.r * 255.0f), std::lround(c.g * 255.0f),
+                                              std::lround(c.b * 255.0f)});
+          }
+          layout["lines"] = model_.lines().size();
+          layout["visible_axes"] = model_.visible_axes().size();
+          std::ofstream(o_.screenshot + ".json") << layout.dump(2) << "\n";
+        }
+        screenshot_taken = true;
+      }
+    } else if (capture && rendered && take_screenshot) {
+      std::cerr << "voltune-head gui: this window surface cannot be read back (no screenshot)\n";
+      rc = 1;
+      screenshot_taken = true;
+    }
+
+    // Figures.
+    const auto now = Clock::now();
+    work_ms_ = ms_between(frame_start, now);
+    const double interval = ms_between(last_frame, frame_start);
+    last_frame = frame_start;
+    head_ms_ = records_ms_ + plot_ms_;
+    // Frames per second over the last second.
+    frame_starts_.push_back(frame_start);
+    while (frame_starts_.size() > 2 && frame_start - frame_starts_.front() > std::chrono::seconds(1)) {
+      frame_starts_.pop_front();
+    }
+    if (frame_starts_.size() >= 2) {
+      fps_ = static_cast<double>(frame_starts_.size() - 1) /
+             std::max(1e-9, ms_between(frame_starts_.front(), frame_starts_.back()) / 1000.0);
+    }
+    head_history_.push_back(static_cast<float>(head_ms_));
+    while (head_history_.size() > kSparkline) head_history_.pop_front();
+    bool all_live = true;
+    for (const auto& n : link_->nodes()) all_live = all_live && n.live;
+    all_joined_once = all_joined_once || all_live;
+    if (gui_frames > 1 && interval > 0.0) {  // the first frame has no interval
+      const std::vector<std::pair<const char*, double>> sample = {
+          {"frame_interval_ms", interval}, {"frame_work_ms", work_ms_},   {"render_ms", render_ms_},
+          {"head_ms", head_ms_},           {"records_ms", records_ms_},   {"plot_ms", plot_ms_},
+          {"wall_thread_cpu_ms", wall_cpu_ms_}, {"wall_thread_tiles_ms", tiles_ms_}};
+      all_.add(sample);
+      if (model_.aggregation() == pcp::Aggregation::PerNode && model_.lines().size() >= full_lines &&
+          model_.visible_axes().size() >= 12) {
+        full_plot_.add(sample);
+      }
+    }
+
+    if (screenshot_taken) break;
+    if (o_.frames > 0) {
+      const double elapsed_s = ms_between(started, now) / 1000.0;
+      if (!all_joined_once && elapsed_s > o_.join_timeout_s) {
+        std::cerr << "voltune-head gui: not every node joined within " << o_.join_timeout_s << " s\n";
+        rc = 1;
+        break;
+      }
+      if (elapsed_s > o_.timeout_s) {
+        std::cerr << "voltune-head gui: " << link_->stats().full_frames << " of " << o_.frames
+                  << " wall frames within the timeout of " << o_.timeout_s << " s\n";
+        rc = 1;
+        break;
+      }
+    }
+    if (frame_budget_ms > 0.0) {
+      const double left = frame_budget_ms - ms_between(frame_start, Clock::now());
+      if (left > 0.5) std::this_thread::sleep_for(std::chrono::microseconds(static_cast<long>(left * 1000.0)));
+    }
+  }
+
+  if (o_.demo || o_.quit_nodes) link_->quit_nodes();
+  nlohmann::json stats;
+  {
+    // CPU time of this process (its llvmpipe threads included) per GUI frame:
+    // a cost figure that other load on the machine disturbs less than wall time.
+    rusage usage{};
+    getrusage(RUSAGE_SELF, &usage);
+    const double cpu_ms = static_cast<double>(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) * 1000.0 +
+                          static_cast<double>(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec) / 1000.0;
+    stats["cpu_ms_per_gui_frame"] = gui_frames > 0 ? (cpu_ms - cpu_ms_at_loop) / static_cast<double>(gui_frames) : 0.0;
+  }
+  stats["all_frames"] = all_.to_json();
+  stats["full_plot_frames"] = full_plot_.to_json();
+  stats["full_plot"] = {{"nodes", wall_.nodes.size()}, {"frames_per_node", model_.history_frames()},
+                        {"lines", full_lines}, {"axes_at_least", 12}};
+  stats["wall"] = {{"frames_done", link_->stats().frames_done}, {"full_frames", link_->stats().full_frames},
+                   {"state_broadcasts", link_->stats().state_broadcasts},
+                   {"input_events", link_->stats().input_events}, {"wall_ms_last", link_->stats().wall_ms}};
+  stats["device"] = renderer.device_name();
+  stats["window"] = {renderer.extent().width, renderer.extent().height};
+  stats["validation_messages"] = renderer.validation_messages();
+  stats["imgui_triangles_last_frame"] = ImGui::GetIO().MetricsRenderIndices / 3;
+  stats["plot_layer"] = {{"used", layered_}, {"rebuilds", pcp_view_.layer_rebuilds()},
+                         {"renders", renderer.layer_renders()}, {"gui_frames", gui_frames}};
+  if (o_.frames > 0) print_summary(stats);
+  if (!o_.stats.empty()) std::ofstream(o_.stats) << stats.dump(2) << "\n";
+  if (renderer.validation_messages() > 0) {
+    std::cerr << "voltune-head gui: the validation layer reported " << renderer.validation_messages()
+              << " message(s); last: " << renderer.last_validation_message() << "\n";
+    rc = 1;
+  }
+  return rc;
+}
+
+}  // namespace
+
+void install_input_hooks(GLFWwindow* window) {
+  std::signal(SIGINT, on_stop_signal);
+  std::signal(SIGTERM, on_stop_signal);
+  g_previous_key_callback = glfwSetKeyCallback(window, on_key);
+}
+
+int run_gui_app(GuiAppSetup s, Window& window, GuiRenderer& renderer, const protocol::State& initial) {
+  GuiApp app(s.options, s.wall, s.box, s.home, s.params, std::move(s.tf_name), std::move(s.script),
+             std::move(s.bookmarks));
+  return app.run(window, renderer, initial);
+}
+
+}  // namespace voltune::gui
