@@ -244,33 +244,46 @@ std::vector<std::uint64_t> WallLink::update(std::uint32_t preview_width) {
   }
   while (events_.size() > kMaxEvents) events_.pop_front();
   const auto t1 = Clock::now();
-  // The plot takes a wall frame's records together (once every live node's
-  // record of the newest frame is in, or 1 s after the first): one redraw
-  // per wall frame, not one per node.
+  // The plot takes a wall frame's records together: every held record up to
+  // the newest frame that all live nodes have reported (or all of them 1 s
+  // after the first arrived), so one redraw per wall frame, not one per node
+  // -- and a wall faster than the nodes' records never starves the plot.
   if (held_.empty() && !records.empty()) held_since_ = t1;
   for (auto& r : records) held_.push_back(std::move(r));
-  bool flush = !held_.empty() && t1 - held_since_ > std::chrono::milliseconds(1000);
-  if (!held_.empty() && !flush) {
-    std::uint64_t newest = 0;
-    for (const auto& r : held_) newest = std::max(newest, r.frame_id);
-    flush = true;
-    for (std::size_t i = 0; i < nodes_.size(); ++i) {
-      if (!nodes_[i].live) continue;
-      const bool in = std::any_of(held_.begin(), held_.end(), [&](const MetricRecord& r) {
-        return r.node == wall_.nodes[i].id && r.frame_id >= newest;
-      });
-      flush = flush && in;
+  std::optional<std::uint64_t> upto;
+  if (!held_.empty()) {
+    if (t1 - held_since_ > std::chrono::milliseconds(1000)) {
+      upto = ~std::uint64_t{0};
+    } else {
+      std::uint64_t complete = ~std::uint64_t{0};
+      bool every_node = true;
+      for (std::size_t i = 0; i < nodes_.size() && every_node; ++i) {
+        if (!nodes_[i].live) continue;
+        std::optional<std::uint64_t> latest;
+        for (const auto& r : held_) {
+          if (r.node == wall_.nodes[i].id) latest = std::max(latest.value_or(0), r.frame_id);
+        }
+        every_node = latest.has_value();
+        if (latest) complete = std::min(complete, *latest);
+      }
+      if (every_node) upto = complete;
     }
   }
   std::size_t handed = 0;
-  if (flush) {
-    for (const auto& r : held_) {
+  if (upto) {
+    std::vector<MetricRecord> later;
+    for (auto& r : held_) {
+      if (r.frame_id > *upto) {
+        later.push_back(std::move(r));
+        continue;
+      }
       model_.add(r);
       store(r);
+      plot_frame_ = std::max(plot_frame_, r.frame_id);
+      ++handed;
     }
-    handed = held_.size();
-    for (const auto& r : held_) plot_frame_ = std::max(plot_frame_, r.frame_id);
-    held_.clear();
+    held_.assign(std::make_move_iterator(later.begin()), std::make_move_iterator(later.end()));
+    if (!held_.empty()) held_since_ = t1;
   }
   timings_.records = handed;
   timings_.records_ms = ms_since(t1);
