@@ -65,6 +65,8 @@ void pack(const Field<T>& f, const T* stored, Out* out, double quantum, double z
   });
 }
 
+// A first pass for the quantisation range; pack() computes the differences
+// again rather than holding them (12 bytes per voxel: 0.9 GB for the jet).
 template <class T>
 double largest_difference(const Field<T>& f) {
   std::vector<double> per_slice(f.dims[2], 0.0);

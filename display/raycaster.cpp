@@ -117,7 +117,7 @@ std::size_t RayCaster::gradient_budget() const { return device_.info().device_lo
 
 void RayCaster::upload_occupancy() {
   std::vector<std::uint32_t> occupied(brick_ranges_.count(), 1u);
-  if (tf_) occupied = classify_bricks(brick_ranges_, tf_->bake(kTransferFunctionSize));
+  if (!tf_table_.empty()) occupied = classify_bricks(brick_ranges_, tf_table_);
   const VkDeviceSize bytes = std::max<std::size_t>(occupied.size(), 1) * sizeof(std::uint32_t);
   if (occupancy_.size() < bytes) {
     device_.wait_idle();
@@ -213,12 +213,15 @@ Status RayCaster::set_volume(const Volume& volume) {
   memory_.volume_bytes = volume.voxel_count() * voxel_size(volume.type);
   normalised_floats_ = std::move(normalised);
   // The voxels stay on the host: precomputed gradients are built from them
-  // on the first frame that asks for them.
+  // on the first frame that asks for them (float volumes from their
+  // normalised texels, so the source floats are not kept twice).
   Volume meta = volume;
   if (volume.type == VoxelType::Float32) {
     // The texels are normalised already (a constant volume to 0 everywhere).
     meta.value_min = 0.0;
     meta.value_max = 1.0;
+    meta.voxels.clear();
+    meta.voxels.shrink_to_fit();
   }
   volume_meta_ = std::move(meta);
   upload_occupancy();
@@ -227,7 +230,8 @@ Status RayCaster::set_volume(const Volume& volume) {
 
 void RayCaster::set_transfer_function(const TransferFunction& tf) {
   device_.wait_idle();
-  const auto table = tf.bake(kTransferFunctionSize);
+  tf_table_ = tf.bake(kTransferFunctionSize);
+  const auto& table = tf_table_;
   tf_image_ = vk::create_image(device_, {VK_IMAGE_TYPE_1D, VK_FORMAT_R32G32B32A32_SFLOAT,
                                          {kTransferFunctionSize, 1, 1},
                                          VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT,

@@ -6,6 +6,9 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
+
+#include <glm/vec4.hpp>
 
 #include "common/camera.hpp"
 #include "common/image.hpp"
@@ -145,6 +148,7 @@ class RayCaster {
   VkDeviceSize shown_offset_ = 0;
   std::uint32_t last_width_ = 0, last_height_ = 0;
   std::optional<TransferFunction> tf_;
+  std::vector<glm::vec4> tf_table_;  // tf_ baked (the texture's texels; classifies the bricks)
 };
 
 }  // namespace voltune
