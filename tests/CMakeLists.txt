@@ -80,3 +80,10 @@ set_tests_properties(gui.demo PROPERTIES TIMEOUT 180 LABELS "gui;wall")
 add_test(NAME wall.windowed COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/wall/windowed_wall_test.sh"
          "${PROJECT_BINARY_DIR}" "${PROJECT_SOURCE_DIR}")
 set_tests_properties(wall.windowed PROPERTIES TIMEOUT 300 LABELS "wall;gui")
+
+# Multi-host (issue 12): head and daemons in network namespaces of their own,
+# joined by veth pairs, with CURVE keys; the wall image must equal a loopback
+# run's. Needs root and `ip netns`/veth, otherwise skipped (exit 77).
+add_test(NAME wall.netns COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/wall/netns_wall_test.sh"
+         $<TARGET_FILE:voltune-head> $<TARGET_FILE:voltune-display>)
+set_tests_properties(wall.netns PROPERTIES TIMEOUT 240 LABELS "wall" SKIP_RETURN_CODE 77)
