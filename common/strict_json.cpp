@@ -1,9 +1,16 @@
 #include "common/strict_json.hpp"
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <set>
 #include <sstream>
+#include <system_error>
 #include <utility>
+#include <vector>
 
 namespace voltune {
 
@@ -48,10 +55,193 @@ std::string range_text(T lo, T hi) {
 
 }  // namespace
 
+namespace {
+
+// Appends the compact text of `v` to `out` until `out` is longer than
+// `limit`. Every level writes a bracket before it descends, so the recursion
+// is at most `limit` deep however deep `v` is (a dump() of 10^5 nested arrays
+// overflows the stack).
+void excerpt_into(const json& v, std::string& out, std::size_t limit) {
+  if (out.size() > limit) return;
+  const auto scalar = [&](const json& s) { out += s.dump(-1, ' ', false, json::error_handler_t::replace); };
+  if (v.is_object()) {
+    out += '{';
+    bool first = true;
+    for (auto it = v.begin(); it != v.end() && out.size() <= limit; ++it) {
+      if (!first) out += ',';
+      first = false;
+      scalar(json(it.key().substr(0, limit)));
+      out += ':';
+      excerpt_into(it.value(), out, limit);
+    }
+    out += '}';
+  } else if (v.is_array()) {
+    out += '[';
+    bool first = true;
+    for (auto it = v.begin(); it != v.end() && out.size() <= limit; ++it) {
+      if (!first) out += ',';
+      first = false;
+      excerpt_into(*it, out, limit);
+    }
+    out += ']';
+  } else if (v.is_string()) {
+    scalar(json(v.get_ref<const std::string&>().substr(0, limit)));  // a prefix is enough
+  } else {
+    scalar(v);
+  }
+}
+
+}  // namespace
+
 std::string json_excerpt(const json& v) {
-  std::string text = v.dump(-1, ' ', false, json::error_handler_t::replace);
+  std::string text;
+  excerpt_into(v, text, 40);
   if (text.size() > 40) text = text.substr(0, 37) + "...";
   return text;
+}
+
+namespace {
+
+std::size_t line_at(std::string_view text, std::size_t pos) {
+  pos = std::min(pos, text.size());
+  return 1 + static_cast<std::size_t>(std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(pos), '\n'));
+}
+
+struct StructureProblems {
+  std::optional<std::string> too_deep;   // reported before parsing
+  std::optional<std::string> duplicate;  // reported only for valid JSON
+};
+
+// One pass over the text that follows brackets, strings and object keys (it
+// does not validate: nlohmann's parser does that). It finds nesting deeper
+// than max_depth before anything is built and the first key given twice in
+// one object, with their lines, which nlohmann's parser does not report
+// (it silently keeps the last value).
+StructureProblems scan_structure(std::string_view text, std::size_t max_depth) {
+  struct Frame {
+    bool object = false;
+    bool expect_key = false;
+    std::set<std::string, std::less<>> keys;
+  };
+  StructureProblems found;
+  std::vector<Frame> stack;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (c == '"') {
+      const std::size_t begin = i + 1;
+      std::size_t end = begin;
+      while (end < text.size() && text[end] != '"') end += text[end] == '\\' ? 2 : 1;
+      end = std::min(end, text.size());
+      if (!stack.empty() && stack.back().object && stack.back().expect_key) {
+        const std::string_view raw = text.substr(begin, end - begin);
+        std::string key(raw);
+        if (raw.find('\\') != std::string_view::npos) {  // compare decoded keys ("a" == "\u0061")
+          const json decoded = json::parse("\"" + key + "\"", nullptr, false);
+          if (decoded.is_string()) key = decoded.get<std::string>();
+        }
+        if (!stack.back().keys.insert(key).second && !found.duplicate) {
+          const std::string shown = key.size() > 40 ? key.substr(0, 37) + "..." : key;
+          found.duplicate = "line " + std::to_string(line_at(text, i)) + ": duplicate key '" + shown + "'";
+        }
+        stack.back().expect_key = false;
+      }
+      i = end;
+    } else if (c == '{' || c == '[') {
+      if (stack.size() >= max_depth) {
+        found.too_deep = "line " + std::to_string(line_at(text, i)) + ": nested deeper than " +
+                         std::to_string(max_depth) + " levels";
+        return found;
+      }
+      stack.push_back(Frame{c == '{', c == '{', {}});
+    } else if (c == '}' || c == ']') {
+      if (!stack.empty()) stack.pop_back();
+    } else if (c == ',') {
+      if (!stack.empty() && stack.back().object) stack.back().expect_key = true;
+    }
+  }
+  return found;
+}
+
+// "line 3, column 5: syntax error ..." from nlohmann's "[json.exception.
+// parse_error.101] parse error at line 3, column 5: syntax error ...".
+std::string parse_error_text(const json::exception& e) {
+  std::string what = e.what();
+  if (const auto bracket = what.find("] "); bracket != std::string::npos) what.erase(0, bracket + 2);
+  for (const char* prefix : {"parse error at ", "parse error: "}) {
+    if (what.rfind(prefix, 0) == 0) {
+      what.erase(0, std::char_traits<char>::length(prefix));
+      break;
+    }
+  }
+  return what;
+}
+
+}  // namespace
+
+Result<json> parse_json_text(std::string_view text, const std::string& source, const JsonLimits& limits) {
+  const std::string at = source.empty() ? std::string() : source + ": ";
+  if (text.size() > limits.max_bytes) {
+    return make_error(at + std::to_string(text.size()) + " bytes is more than the " +
+                      std::to_string(limits.max_bytes) + " a JSON document may have");
+  }
+  const StructureProblems problems = scan_structure(text, limits.max_depth);
+  if (problems.too_deep) return make_error(at + *problems.too_deep);
+  json j;
+  try {
+    j = json::parse(text.begin(), text.end(), nullptr, /*allow_exceptions=*/true, /*ignore_comments=*/false);
+  } catch (const json::exception& e) {
+    return make_error(at + "not valid JSON: " + parse_error_text(e));
+  } catch (const std::bad_alloc&) {
+    return make_error(at + "out of memory while parsing JSON");
+  }
+  if (problems.duplicate) return make_error(at + *problems.duplicate);
+  return j;
+}
+
+bool path_missing(const std::string& path) {
+  std::error_code ec;
+  return std::filesystem::status(path, ec).type() == std::filesystem::file_type::not_found;
+}
+
+Result<json> read_json_file(const std::string& path, const JsonLimits& limits) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::file_status status = fs::status(path, ec);
+  if (status.type() == fs::file_type::not_found) {
+    return make_error(path + ": cannot open: " + std::make_error_code(std::errc::no_such_file_or_directory).message());
+  }
+  if (ec) return make_error(path + ": cannot open: " + ec.message());
+  if (fs::is_directory(status)) return make_error(path + ": is a directory, not a JSON file");
+  if (!fs::is_regular_file(status)) return make_error(path + ": not a regular file, not a JSON file");
+  const auto too_large = [&] {
+    return make_error(path + ": more than " + std::to_string(limits.max_bytes) +
+                      " bytes, too large for a JSON file");
+  };
+  const auto size = fs::file_size(path, ec);
+  if (!ec && size > limits.max_bytes) return too_large();
+  errno = 0;
+  struct Closer {
+    void operator()(std::FILE* f) const { std::fclose(f); }
+  };
+  std::unique_ptr<std::FILE, Closer> file(std::fopen(path.c_str(), "rb"));
+  if (!file) {
+    const int err = errno;
+    return make_error(path + ": cannot open: " + (err != 0 ? std::strerror(err) : "unknown error"));
+  }
+  // Read at most one byte more than allowed: the size on disk may change
+  // between stat and read, and a file that is too large is never read whole.
+  std::string text;
+  if (!ec) text.reserve(static_cast<std::size_t>(size) + 1);
+  char buffer[65536];
+  while (text.size() <= limits.max_bytes) {
+    const std::size_t want = std::min(sizeof buffer, limits.max_bytes + 1 - text.size());
+    const std::size_t got = std::fread(buffer, 1, want, file.get());
+    text.append(buffer, got);
+    if (got < want) break;
+  }
+  if (std::ferror(file.get())) return make_error(path + ": cannot read: " + std::strerror(errno));
+  if (text.size() > limits.max_bytes) return too_large();
+  return parse_json_text(text, path, limits);
 }
 
 JsonReader::JsonReader(const json& j, std::string source, Keys allowed)

@@ -94,7 +94,31 @@ class JsonReader {
   std::shared_ptr<Shared> shared_;
 };
 
-// "12" for a JSON value, short enough for an error message.
+// "12" for a JSON value, short enough for an error message. Safe on values
+// nested arbitrarily deep (it stops after the first few characters).
 std::string json_excerpt(const nlohmann::json& v);
+
+// Limits for JSON documents read from files (configs, scripts, sidecars).
+struct JsonLimits {
+  std::size_t max_bytes = std::size_t{16} << 20;  // 16 MiB: far above any real config
+  std::size_t max_depth = 64;                     // real files nest < 8 levels
+};
+
+// Parses a whole JSON document strictly: a syntax error, nesting deeper than
+// limits.max_depth and a key given twice in one object are errors. Every
+// message starts with `source` and gives the line: "wall.json: line 3:
+// duplicate key 'nodes'". Never throws; the depth check runs before the
+// document is built, so no deep value ever exists.
+Result<nlohmann::json> parse_json_text(std::string_view text, const std::string& source,
+                                       const JsonLimits& limits = {});
+
+// Reads and parses a JSON file with parse_json_text. The path must name a
+// regular file of at most limits.max_bytes: "x: is a directory, not a JSON
+// file", "x: cannot open: No such file or directory".
+Result<nlohmann::json> read_json_file(const std::string& path, const JsonLimits& limits = {});
+
+// True when nothing exists at `path` (callers that also accept a preset name
+// or an inline spec word their own message for that case).
+bool path_missing(const std::string& path);
 
 }  // namespace voltune
