@@ -1,10 +1,12 @@
 // Headerless raw voxels: layout from RawOptions or a JSON sidecar PATH.json.
+#include <algorithm>
 #include <cmath>
-#include <fstream>
+#include <iterator>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "common/strict_json.hpp"
 #include "common/volume_detail.hpp"
 #include "common/volume_io.hpp"
 
@@ -24,6 +26,18 @@ Result<RawLayout> parse_sidecar(const nlohmann::json& j, const std::string& wher
     return make_error("sidecar '" + where + "': " + what);
   };
   if (!j.is_object()) return fail("expected a JSON object");
+  // A misspelt key ("spacings", "endianness") must not silently fall back to
+  // a default. export-volume also writes the informational keys.
+  constexpr std::string_view layout_keys[] = {"dims", "type", "spacing", "endian"};
+  constexpr std::string_view info_keys[] = {"source", "description", "value_range", "data_range"};
+  for (const auto& [key, value] : j.items()) {
+    if (std::find(std::begin(layout_keys), std::end(layout_keys), key) != std::end(layout_keys)) continue;
+    if (std::find(std::begin(info_keys), std::end(info_keys), key) == std::end(info_keys)) {
+      return fail("unknown key \"" + key +
+                  "\" (layout keys: dims, type, spacing, endian; informational: source, description, "
+                  "value_range, data_range)");
+    }
+  }
   RawLayout layout;
 
   const auto dims = j.find("dims");
@@ -71,15 +85,20 @@ Result<RawLayout> parse_sidecar(const nlohmann::json& j, const std::string& wher
 
 Result<RawLayout> read_sidecar(const std::string& path) {
   const std::string sidecar = path + ".json";
-  std::ifstream in(sidecar);
-  if (!in) {
+  if (path_missing(sidecar)) {
     return make_error("raw file '" + path +
                       "' has no layout: pass --raw-dims and --raw-type, or write the sidecar '" +
                       sidecar + "' ({\"dims\":[W,H,D], \"type\":\"uint16\"})");
   }
-  nlohmann::json j = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
-  if (j.is_discarded()) return make_error("sidecar '" + sidecar + "': not valid JSON");
-  return parse_sidecar(j, sidecar);
+  // A sidecar is a few lines; 1 MiB is generous.
+  auto j = read_json_file(sidecar, JsonLimits{std::size_t{1} << 20, 16});
+  if (!j) return make_error("sidecar " + j.error().message);
+  return parse_sidecar(*j, sidecar);
+}
+
+std::string layout_text(const RawLayout& layout) {
+  return std::to_string(layout.dims[0]) + "x" + std::to_string(layout.dims[1]) + "x" +
+         std::to_string(layout.dims[2]) + " " + detail::to_string(layout.type);
 }
 
 Result<RawLayout> raw_layout(const std::string& path, const RawOptions& raw) {
@@ -103,17 +122,23 @@ Result<Volume> load_raw(const std::string& path, const RawOptions& raw) {
   auto count = detail::checked_voxel_count(layout->dims, path);
   if (!count) return count.error();
   const std::size_t element = detail::source_type_size(layout->type);
-  const std::size_t expected = *count * element;
+  const std::size_t expected = *count * element;  // checked_voxel_count leaves room for 4 bytes a voxel
+  // The layout must describe the file exactly, and that is checked before
+  // allocating: a 1-byte file with huge dims is refused at once.
   if (*size > expected) {
     // More bytes than the layout describes almost always means wrong dims/type.
     return make_error("raw file '" + path + "' is larger than its layout: expected " +
                       std::to_string(expected) + " bytes, got " + std::to_string(*size));
   }
+  if (*size < expected) {
+    return make_error("'" + path + "': truncated: expected " + std::to_string(expected) + " bytes, got " +
+                      std::to_string(*size) + " (layout " + layout_text(*layout) + ")");
+  }
   std::vector<std::byte> bytes(expected);
   auto read = detail::read_exact(path, 0, bytes.data(), expected);
   if (!read) return read.error();
   if (detail::needs_swap(layout->big_endian)) detail::swap_bytes(bytes.data(), *count, element);
-  return volume_from_source(bytes.data(), layout->type, layout->dims, layout->spacing, path);
+  return detail::volume_from_buffer(std::move(bytes), layout->type, layout->dims, layout->spacing, path);
 }
 
 }  // namespace voltune

@@ -52,6 +52,16 @@ Result<std::size_t> checked_voxel_count(const std::array<std::uint32_t, 3>& dims
   return count;
 }
 
+std::optional<std::uint64_t> checked_add(std::uint64_t a, std::uint64_t b) {
+  if (a > std::numeric_limits<std::uint64_t>::max() - b) return std::nullopt;
+  return a + b;
+}
+
+std::optional<std::uint64_t> checked_mul(std::uint64_t a, std::uint64_t b) {
+  if (b != 0 && a > std::numeric_limits<std::uint64_t>::max() / b) return std::nullopt;
+  return a * b;
+}
+
 Result<FilePtr> open_file(const std::string& path) {
   errno = 0;
   FilePtr file(std::fopen(path.c_str(), "rb"));
@@ -67,6 +77,13 @@ Result<std::uint64_t> file_size(const std::string& path) {
   auto file = open_file(path);  // for the usual "No such file" message
   if (!file) return file.error();
   std::error_code ec;
+  const auto status = std::filesystem::status(path, ec);
+  if (!ec && std::filesystem::is_directory(status)) {
+    return make_error("cannot read '" + path + "': is a directory, not a volume file");
+  }
+  if (!ec && !std::filesystem::is_regular_file(status)) {
+    return make_error("cannot read '" + path + "': not a regular file");  // a FIFO or device has no size
+  }
   const auto size = std::filesystem::file_size(path, ec);
   if (ec) return make_error("cannot read '" + path + "': " + ec.message());
   return static_cast<std::uint64_t>(size);

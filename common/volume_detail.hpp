@@ -7,8 +7,10 @@
 #include <cstdio>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "common/result.hpp"
 #include "common/volume_io.hpp"
@@ -23,6 +25,23 @@ const char* to_string(SourceType type);
 Result<std::size_t> checked_voxel_count(const std::array<std::uint32_t, 3>& dims,
                                         const std::string& what);
 
+// Overflow-checked byte arithmetic for sizes read from headers (nullopt on
+// overflow): a header's numbers must never wrap a bounds check.
+std::optional<std::uint64_t> checked_add(std::uint64_t a, std::uint64_t b);
+std::optional<std::uint64_t> checked_mul(std::uint64_t a, std::uint64_t b);
+
+// Bytes of `file_size` from `offset` on (0 when offset is past the end).
+inline std::uint64_t bytes_after(std::uint64_t file_size, std::uint64_t offset) {
+  return offset < file_size ? file_size - offset : 0;
+}
+
+// volume_from_source for voxels already in a buffer of exactly count * size
+// bytes: uint8, uint16 and float32 move into the Volume, int16 is shifted in
+// place, so loading needs no second copy of the file's data.
+Result<Volume> volume_from_buffer(std::vector<std::byte>&& data, SourceType type,
+                                  std::array<std::uint32_t, 3> dims, glm::dvec3 spacing,
+                                  const std::string& what);
+
 struct FileCloser {
   void operator()(std::FILE* f) const { std::fclose(f); }
 };
@@ -30,7 +49,8 @@ using FilePtr = std::unique_ptr<std::FILE, FileCloser>;
 
 // Opens for binary reading; on failure "cannot open 'PATH': <strerror>".
 Result<FilePtr> open_file(const std::string& path);
-// Size in bytes of a regular file (error for directories and the like).
+// Size in bytes of a regular file; an error for a missing file ("cannot open
+// 'PATH': No such file or directory"), directories, devices and the like.
 Result<std::uint64_t> file_size(const std::string& path);
 // Reads exactly `size` bytes at `offset`; a short file gives
 // "'PATH': truncated: expected N bytes, got M".

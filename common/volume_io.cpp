@@ -3,12 +3,14 @@
 #include "common/volume_io.hpp"
 
 #include <algorithm>
+#include <cassert>
 #include <cctype>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <limits>
 #include <new>
+#include <sstream>
 
 #include "common/volume_detail.hpp"
 
@@ -29,25 +31,27 @@ Result<SourceType> parse_source_type(std::string_view name) {
 namespace {
 
 template <class T>
-std::vector<std::byte> copy_bytes(const T* src, std::size_t count) {
-  std::vector<std::byte> out(count * sizeof(T));
-  if (count > 0) std::memcpy(out.data(), src, out.size());
-  return out;
+void set_range(Volume& volume, const std::byte* bytes, std::size_t count) {
+  T lo = std::numeric_limits<T>::max();
+  T hi = std::numeric_limits<T>::lowest();
+  for (std::size_t i = 0; i < count; ++i) {
+    T v;
+    std::memcpy(&v, bytes + i * sizeof(T), sizeof(T));  // the buffer need not be aligned for T
+    lo = std::min(lo, v);
+    hi = std::max(hi, v);
+  }
+  volume.value_min = static_cast<double>(lo);
+  volume.value_max = static_cast<double>(hi);
 }
 
-template <class T>
-void set_range(Volume& volume, const T* src, std::size_t count) {
-  const auto [lo, hi] = std::minmax_element(src, src + count);
-  volume.value_min = static_cast<double>(*lo);
-  volume.value_max = static_cast<double>(*hi);
-}
-
-Status check_finite(const float* src, std::size_t count, const std::array<std::uint32_t, 3>& dims,
+Status check_finite(const std::byte* bytes, std::size_t count, const std::array<std::uint32_t, 3>& dims,
                     const std::string& what) {
   std::size_t bad = 0;
   std::size_t first = 0;
   for (std::size_t i = 0; i < count; ++i) {
-    if (!std::isfinite(src[i])) {
+    float v;
+    std::memcpy(&v, bytes + i * sizeof(float), sizeof(float));
+    if (!std::isfinite(v)) {
       if (bad == 0) first = i;
       ++bad;
     }
@@ -61,63 +65,75 @@ Status check_finite(const float* src, std::size_t count, const std::array<std::u
                     std::to_string(y) + ", " + std::to_string(z) + "))");
 }
 
+// Voxel spacings far outside this range overflow or underflow the world-space
+// arithmetic (extent, squared distances) in float32 on the GPU; real data sits
+// many orders of magnitude inside it whatever the unit.
+constexpr double kMinSpacing = 1e-9;
+constexpr double kMaxSpacing = 1e9;
+
 }  // namespace
+
+Result<Volume> detail::volume_from_buffer(std::vector<std::byte>&& data, SourceType type,
+                                          std::array<std::uint32_t, 3> dims, glm::dvec3 spacing,
+                                          const std::string& what) {
+  auto count = detail::checked_voxel_count(dims, what);
+  if (!count) return count.error();
+  for (int axis = 0; axis < 3; ++axis) {
+    if (!std::isfinite(spacing[axis]) || !(spacing[axis] >= kMinSpacing) || !(spacing[axis] <= kMaxSpacing)) {
+      std::ostringstream value;  // 1e+300, not 300 digits
+      value << spacing[axis];
+      return make_error("'" + what + "': voxel spacing must be finite, > 0 and in [1e-9, 1e9] (axis " +
+                        std::to_string(axis) + " is " + value.str() + ")");
+    }
+  }
+  const std::size_t n = *count;
+  assert(data.size() == n * detail::source_type_size(type));
+  Volume volume;
+  volume.dims = dims;
+  volume.spacing = spacing;
+  volume.description = what;
+  switch (type) {
+    case SourceType::UInt8:
+      volume.type = VoxelType::UInt8;
+      set_range<std::uint8_t>(volume, data.data(), n);
+      break;
+    case SourceType::UInt16:
+      volume.type = VoxelType::UInt16;
+      set_range<std::uint16_t>(volume, data.data(), n);
+      break;
+    case SourceType::Int16:
+      // Stored as s + 32768 so the GPU can sample it as UNORM; exact.
+      set_range<std::int16_t>(volume, data.data(), n);
+      for (std::size_t i = 0; i < n; ++i) {
+        std::int16_t s;
+        std::memcpy(&s, data.data() + 2 * i, 2);
+        const auto u = static_cast<std::uint16_t>(s + 32768);
+        std::memcpy(data.data() + 2 * i, &u, 2);
+      }
+      volume.type = VoxelType::UInt16;
+      volume.source_offset = -32768.0;
+      break;
+    case SourceType::Float32: {
+      auto finite = check_finite(data.data(), n, dims, what);
+      if (!finite) return finite.error();
+      volume.type = VoxelType::Float32;
+      set_range<float>(volume, data.data(), n);
+      break;
+    }
+  }
+  volume.voxels = std::move(data);
+  return volume;
+}
 
 Result<Volume> volume_from_source(const void* data, SourceType type,
                                   std::array<std::uint32_t, 3> dims, glm::dvec3 spacing,
                                   const std::string& what) {
   auto count = detail::checked_voxel_count(dims, what);
   if (!count) return count.error();
-  for (int axis = 0; axis < 3; ++axis) {
-    if (!std::isfinite(spacing[axis]) || !(spacing[axis] > 0.0)) {
-      return make_error("'" + what + "': voxel spacing must be finite and > 0 (axis " +
-                        std::to_string(axis) + " is " + std::to_string(spacing[axis]) + ")");
-    }
-  }
-  Volume volume;
-  volume.dims = dims;
-  volume.spacing = spacing;
-  volume.description = what;
-  const std::size_t n = *count;
-  switch (type) {
-    case SourceType::UInt8: {
-      const auto* src = static_cast<const std::uint8_t*>(data);
-      volume.type = VoxelType::UInt8;
-      volume.voxels = copy_bytes(src, n);
-      set_range(volume, src, n);
-      break;
-    }
-    case SourceType::UInt16: {
-      const auto* src = static_cast<const std::uint16_t*>(data);
-      volume.type = VoxelType::UInt16;
-      volume.voxels = copy_bytes(src, n);
-      set_range(volume, src, n);
-      break;
-    }
-    case SourceType::Int16: {
-      // Stored as s + 32768 so the GPU can sample it as UNORM; exact.
-      const auto* src = static_cast<const std::int16_t*>(data);
-      std::vector<std::uint16_t> shifted(n);
-      for (std::size_t i = 0; i < n; ++i) {
-        shifted[i] = static_cast<std::uint16_t>(src[i] + 32768);
-      }
-      volume.type = VoxelType::UInt16;
-      volume.source_offset = -32768.0;
-      volume.voxels = copy_bytes(shifted.data(), n);
-      set_range(volume, src, n);
-      break;
-    }
-    case SourceType::Float32: {
-      const auto* src = static_cast<const float*>(data);
-      auto finite = check_finite(src, n, dims, what);
-      if (!finite) return finite.error();
-      volume.type = VoxelType::Float32;
-      volume.voxels = copy_bytes(src, n);
-      set_range(volume, src, n);
-      break;
-    }
-  }
-  return volume;
+  const std::size_t bytes = *count * detail::source_type_size(type);
+  std::vector<std::byte> copy(bytes);
+  if (bytes > 0) std::memcpy(copy.data(), data, bytes);
+  return detail::volume_from_buffer(std::move(copy), type, dims, spacing, what);
 }
 
 namespace {
@@ -161,8 +177,13 @@ Result<Volume> load_volume(std::string_view spec, const RawOptions& raw) {
     if (text.empty()) return make_error("empty volume spec (expected ml:N, sphere:N, jet:WxHxD or a file)");
     return load_file(text, raw);
   } catch (const std::bad_alloc&) {
-    // Huge dims in a header can ask for more memory than there is.
+    // The loaders check sizes against the file before allocating, so this is
+    // a file that is real but larger than the memory there is.
     return make_error("'" + text + "': out of memory while loading the volume");
+  } catch (const std::exception& e) {
+    // Last line of defence: no input may end the process (the loaders return
+    // Errors for every bad file they know of; the probe tests assert that).
+    return make_error("'" + text + "': cannot load the volume: " + e.what());
   }
 }
 
