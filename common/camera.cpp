@@ -3,11 +3,12 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
-#include <fstream>
 #include <numbers>
 
 #include <glm/geometric.hpp>
 #include <nlohmann/json.hpp>
+
+#include "common/strict_json.hpp"
 
 namespace voltune {
 
@@ -75,13 +76,29 @@ Camera look_at(const glm::dvec3& eye, const glm::dvec3& target, glm::dvec3 up, d
 
 Result<Camera> camera_from_json(const nlohmann::json& j, const Box& box, const std::string& what) {
   if (!j.is_object()) return make_error(what + ": camera must be a JSON object");
-  const double fovy = j.contains("fovy") && j["fovy"].is_number() ? j["fovy"].get<double>() : 30.0;
+  // A misspelt key ("fov", "taget") must not fall back to a default silently.
+  for (const auto& [key, value] : j.items()) {
+    if (key != "eye" && key != "target" && key != "up" && key != "fovy" && key != "orbit") {
+      return make_error(what + ": unknown key \"" + key + "\" (eye, target, up, fovy; or orbit, fovy)");
+    }
+  }
+  double fovy = 30.0;
+  if (j.contains("fovy")) {
+    if (!j["fovy"].is_number()) return make_error(what + ": fovy must be a number of degrees");
+    fovy = j["fovy"].get<double>();
+  }
   if (auto s = check_fovy(fovy, what); !s) return s.error();
   if (j.contains("orbit")) {
+    if (j.contains("eye") || j.contains("target") || j.contains("up")) {
+      return make_error(what + ": \"orbit\" excludes \"eye\", \"target\" and \"up\"");
+    }
     const auto& o = j["orbit"];
     if (!o.is_array() || o.size() < 2 || o.size() > 3 ||
         !std::all_of(o.begin(), o.end(), [](const auto& x) { return x.is_number(); })) {
       return make_error(what + ": \"orbit\" must be [azimuth, elevation] or [azimuth, elevation, distance]");
+    }
+    if (!std::isfinite(o[0].get<double>()) || !std::isfinite(o[1].get<double>())) {
+      return make_error(what + ": orbit angles must be finite");
     }
     const double dist = o.size() == 3 ? o[2].get<double>() : 1.0;
     if (!(dist > 0.0) || !std::isfinite(dist)) return make_error(what + ": orbit distance must be > 0");
@@ -126,11 +143,12 @@ Result<Camera> parse_camera_spec(std::string_view spec, const Box& box) {
     if (!(v[2] > 0.0)) return make_error("camera '" + text + "': DIST must be > 0");
     return orbit_camera(box, v[0], v[1], v[2]);
   }
-  std::ifstream in(text);
-  if (!in) return make_error("camera '" + text + "': neither orbit:AZ,EL[,DIST] nor a readable JSON file");
-  const auto j = nlohmann::json::parse(in, nullptr, false);
-  if (j.is_discarded()) return make_error("camera '" + text + "': not valid JSON");
-  return camera_from_json(j, box, text);
+  if (path_missing(text)) {
+    return make_error("camera '" + text + "': neither orbit:AZ,EL[,DIST] nor a readable JSON file");
+  }
+  auto j = read_json_file(text, JsonLimits{std::size_t{1} << 20, 16});  // a camera is a few lines
+  if (!j) return make_error("camera " + j.error().message);
+  return camera_from_json(*j, box, text);
 }
 
 Status validate(const TileView& view) {

@@ -2,10 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <map>
 
 #include <nlohmann/json.hpp>
+
+#include "common/strict_json.hpp"
 
 namespace voltune {
 
@@ -127,7 +128,15 @@ Result<TransferFunction> transfer_function_from_json(const nlohmann::json& j,
     return make_error(what + ": expected an object with a \"points\" array");
   }
   TransferFunction tf;
-  tf.name = j.value("name", what);
+  tf.name = what;
+  if (const auto name = j.find("name"); name != j.end()) {
+    // j.value() would throw a type_error for a number or null.
+    if (!name->is_string() || name->get_ref<const std::string&>().empty() ||
+        name->get_ref<const std::string&>().size() > 256) {
+      return make_error(what + ": \"name\" must be a string of 1..256 bytes");
+    }
+    tf.name = name->get<std::string>();
+  }
   std::size_t i = 0;
   for (const auto& p : j["points"]) {
     const std::string at = what + ": points[" + std::to_string(i++) + "]";
@@ -158,15 +167,14 @@ Result<TransferFunction> transfer_function_from_json(const nlohmann::json& j,
 Result<TransferFunction> load_transfer_function(std::string_view preset_or_file) {
   if (presets().find(preset_or_file) != presets().end()) return preset_transfer_function(preset_or_file);
   const std::string path(preset_or_file);
-  std::ifstream in(path);
-  if (!in) {
+  if (path_missing(path)) {
     auto preset = preset_transfer_function(preset_or_file);
     return make_error("transfer function '" + path + "' is neither a readable file nor a preset: " +
                       preset.error().message);
   }
-  nlohmann::json j = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
-  if (j.is_discarded()) return make_error(path + ": not valid JSON");
-  return transfer_function_from_json(j, path);
+  auto j = read_json_file(path);  // directories, duplicate keys, deep nesting: errors
+  if (!j) return j.error();
+  return transfer_function_from_json(*j, path);
 }
 
 std::string default_preset_for(std::string_view volume_spec) {

@@ -379,11 +379,10 @@ Result<WallConfig> wall_config_from_json(const json& j, const std::string& what)
 }
 
 Result<WallConfig> load_wall_config(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) return make_error(path + ": cannot open the wall configuration");
-  const json j = json::parse(in, nullptr, /*allow_exceptions=*/false);
-  if (j.is_discarded()) return make_error(path + ": not valid JSON");
-  auto c = wall_config_from_json(j, path);
+  // Directories, duplicate keys and deep nesting are errors (strict_json.hpp).
+  auto j = read_json_file(path);
+  if (!j) return j.error();
+  auto c = wall_config_from_json(*j, path);
   if (!c) return c;
   if (c->head.curve) c->head.curve->secret_file = resolve_next_to(path, c->head.curve->secret_file);
   for (auto& n : c->nodes) {

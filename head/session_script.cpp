@@ -1,10 +1,11 @@
 #include "head/session_script.hpp"
 
+#include <algorithm>
 #include <cmath>
-#include <fstream>
 
 #include <nlohmann/json.hpp>
 
+#include "common/strict_json.hpp"
 #include "common/text_values.hpp"
 
 namespace voltune {
@@ -115,6 +116,9 @@ Result<SessionScript> session_script_from_json(const nlohmann::json& j, const st
                                "preview_width", "wall_image", "steps", "description"}, what); !s) {
     return s.error();
   }
+  if (j.contains("description") && !j["description"].is_string()) {
+    return make_error(what + ".description: must be a string");
+  }
   SessionScript script;
   if (!j.contains("volume") || !j["volume"].is_string() || j["volume"].get<std::string>().empty()) {
     return make_error(what + ".volume: required, a volume spec or file");
@@ -165,7 +169,16 @@ Result<SessionScript> session_script_from_json(const nlohmann::json& j, const st
       return k.error();
     }
     SessionStep step;
-    step.name = s.value("name", "step " + std::to_string(i + 1));
+    step.name = "step " + std::to_string(i + 1);
+    if (s.contains("name")) {
+      // s.value("name", ...) would throw a type_error for a number or null.
+      const auto& name = s["name"];
+      if (!name.is_string() || name.get_ref<const std::string&>().empty() ||
+          name.get_ref<const std::string&>().size() > 256) {
+        return make_error(at + ".name: must be a string of 1..256 bytes");
+      }
+      step.name = name.get<std::string>();
+    }
     if (s.contains("camera") && s.contains("camera_path")) return make_error(at + ": camera and camera_path exclude each other");
     if (s.contains("camera")) {
       if (!s["camera"].is_string()) return make_error(at + ".camera: must be orbit:AZ,EL[,DIST]");
@@ -194,15 +207,23 @@ Result<SessionScript> session_script_from_json(const nlohmann::json& j, const st
     }
     script.steps.push_back(std::move(step));
   }
+  // Every step's params as run_command will apply them (cumulatively, in
+  // order), so a bad value in step 7 is an error now, not after six steps
+  // have run on the wall.
+  RenderParams current = script.params;
+  for (std::size_t i = 0; i < script.steps.size(); ++i) {
+    auto p = apply_params(current, script.steps[i].params_override, what + ".steps[" + std::to_string(i) + "].params");
+    if (!p) return p.error();
+    current = *p;
+  }
   return script;
 }
 
 Result<SessionScript> load_session_script(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) return make_error("cannot open session script '" + path + "'");
-  const auto j = nlohmann::json::parse(in, nullptr, false);
-  if (j.is_discarded()) return make_error(path + ": not valid JSON");
-  return session_script_from_json(j, path);
+  if (path_missing(path)) return make_error("cannot open session script '" + path + "': no such file");
+  auto j = read_json_file(path);  // directories, duplicate keys, deep nesting: errors
+  if (!j) return j.error();
+  return session_script_from_json(*j, path);
 }
 
 }  // namespace voltune

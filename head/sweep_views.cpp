@@ -1,10 +1,10 @@
 #include "head/sweep_views.hpp"
 
 #include <algorithm>
-#include <fstream>
 
 #include <nlohmann/json.hpp>
 
+#include "common/strict_json.hpp"
 #include "common/text_values.hpp"
 #include "common/volume_io.hpp"
 
@@ -106,11 +106,10 @@ Result<ViewsConfig> views_config_from_json(const nlohmann::json& j, const std::s
 }
 
 Result<ViewsConfig> load_views_config(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) return make_error("cannot open views file '" + path + "'");
-  const auto j = nlohmann::json::parse(in, nullptr, false);
-  if (j.is_discarded()) return make_error(path + ": not valid JSON");
-  return views_config_from_json(j, path);
+  if (path_missing(path)) return make_error("cannot open views file '" + path + "': no such file");
+  auto j = read_json_file(path);  // directories, duplicate keys, deep nesting: errors
+  if (!j) return j.error();
+  return views_config_from_json(*j, path);
 }
 
 Result<Box> volume_box(const std::string& spec) {
