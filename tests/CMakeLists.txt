@@ -87,3 +87,28 @@ set_tests_properties(wall.windowed PROPERTIES TIMEOUT 300 LABELS "wall;gui")
 add_test(NAME wall.netns COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/wall/netns_wall_test.sh"
          $<TARGET_FILE:voltune-head> $<TARGET_FILE:voltune-display>)
 set_tests_properties(wall.netns PROPERTIES TIMEOUT 240 LABELS "wall" SKIP_RETURN_CODE 77)
+
+# The loaders and JSON-file readers built again with ASan + UBSan, whatever
+# the build type, and run on every bad file of issue 12 and on good files of
+# every format (tests/probe/, docs/robustness.md "Bad files"). A separate
+# target, so the normal build stays as it is; about a minute to compile.
+set(voltune_probe_sources
+  common/camera.cpp common/jet_volume.cpp common/metaimage_loader.cpp common/nrrd_loader.cpp
+  common/procedural_volumes.cpp common/raw_loader.cpp common/render_params.cpp common/strict_json.cpp
+  common/text_values.cpp common/transfer_function.cpp common/volume.cpp common/volume_detail.cpp
+  common/volume_io.cpp common/wall_config.cpp head/session_script.cpp head/sweep_views.cpp)
+list(TRANSFORM voltune_probe_sources PREPEND "${PROJECT_SOURCE_DIR}/")
+add_executable(probe_loaders probe/probe_loaders.cpp ${voltune_probe_sources})
+target_include_directories(probe_loaders PRIVATE "${PROJECT_SOURCE_DIR}")
+target_include_directories(probe_loaders SYSTEM PRIVATE "${TEEM_INCLUDE_DIR}")
+target_compile_definitions(probe_loaders PRIVATE GLM_ENABLE_EXPERIMENTAL VOLTUNE_PROBE_HEAD
+  VOLTUNE_SHARED_DATA="${VOLTUNE_SHARED_DATA}" VOLTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# -O1 -g1: quick to compile, readable reports; -UNDEBUG: asserts on as well.
+target_compile_options(probe_loaders PRIVATE -O1 -g1 -UNDEBUG -fno-omit-frame-pointer
+  -fsanitize=address,undefined -fno-sanitize-recover=all)
+target_link_options(probe_loaders PRIVATE -fsanitize=address,undefined)
+target_link_libraries(probe_loaders PRIVATE voltune_catch_main voltune_warnings glm::glm
+  nlohmann_json::nlohmann_json ZLIB::ZLIB Threads::Threads ${TEEM_LIBRARY})
+add_test(NAME probe.loaders COMMAND probe_loaders)
+set_tests_properties(probe.loaders PROPERTIES TIMEOUT 120 LABELS probe ENVIRONMENT
+  "ASAN_OPTIONS=halt_on_error=1:abort_on_error=1:detect_leaks=1:max_allocation_size_mb=256:quarantine_size_mb=16;UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1")
