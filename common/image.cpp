@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <limits>
 #include <filesystem>
 
 #include <stb_image.h>
@@ -49,8 +50,19 @@ std::vector<std::uint8_t> encode_png(const ImageRGBA8& image) {
   return bytes;
 }
 
-Result<ImageRGBA8> decode_png(const std::vector<std::uint8_t>& bytes, const std::string& what) {
+Result<ImageRGBA8> decode_png(const std::vector<std::uint8_t>& bytes, const std::string& what,
+                              std::uint64_t max_pixels) {
   int w = 0, h = 0, channels = 0;
+  if (bytes.size() > static_cast<std::size_t>(std::numeric_limits<int>::max())) {
+    return make_error(what + ": PNG file too large");
+  }
+  if (stbi_info_from_memory(bytes.data(), static_cast<int>(bytes.size()), &w, &h, &channels) == 0) {
+    return make_error(what + ": not a PNG image: " + stbi_failure_reason());
+  }
+  if (static_cast<std::uint64_t>(w) * static_cast<std::uint64_t>(h) > max_pixels) {
+    return make_error(what + ": the PNG declares " + std::to_string(w) + "x" + std::to_string(h) +
+                      " pixels, more than the " + std::to_string(max_pixels) + " expected");
+  }
   stbi_uc* data = stbi_load_from_memory(bytes.data(), static_cast<int>(bytes.size()), &w, &h, &channels, 4);
   if (data == nullptr) return make_error(what + ": not a PNG image: " + stbi_failure_reason());
   ImageRGBA8 image(static_cast<std::uint32_t>(w), static_cast<std::uint32_t>(h));

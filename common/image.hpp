@@ -32,7 +32,10 @@ Result<ImageRGBA8> read_png(const std::string& path);
 
 // PNG in memory (for tile images on the wire).
 std::vector<std::uint8_t> encode_png(const ImageRGBA8& image);
-Result<ImageRGBA8> decode_png(const std::vector<std::uint8_t>& bytes, const std::string& what);
+// Refuses (before decoding) a PNG whose header declares more than
+// `max_pixels` pixels: a small file can claim a huge image.
+Result<ImageRGBA8> decode_png(const std::vector<std::uint8_t>& bytes, const std::string& what,
+                              std::uint64_t max_pixels = std::uint64_t{1} << 26);
 
 // Resampled to width x height (area-averaging when shrinking); both >= 1.
 ImageRGBA8 resized(const ImageRGBA8& image, std::uint32_t width, std::uint32_t height);

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <limits>
+#include <sstream>
 #include <type_traits>
 #include <utility>
 
@@ -379,6 +380,98 @@ Result<MetricRecord> metric_record_from_json(const json& j, const std::string& w
   if (error) return *error;
   if (Status s = check_util(r, what); !s.ok()) return s.error();
   return r;
+}
+
+namespace {
+
+// First failure wins; each check names its field.
+class RangeCheck {
+ public:
+  void number(const char* field, double v, double lo, double hi) {
+    if (!error_ && !(v >= lo && v <= hi)) {
+      error_ = std::string(field) + ": " + json_number(v) + " is outside [" + json_number(lo) + ", " +
+               json_number(hi) + "]";
+    }
+  }
+  void number(const char* field, const std::optional<double>& v, double lo, double hi) {
+    if (v) number(field, *v, lo, hi);
+  }
+  void at_most(const char* field, const std::optional<std::uint64_t>& v, std::uint64_t hi, const char* bound) {
+    if (!error_ && v && *v > hi) {
+      error_ = std::string(field) + ": " + std::to_string(*v) + " exceeds " + bound + " (" + std::to_string(hi) + ")";
+    }
+  }
+  void text(const char* field, const std::string& v, std::size_t max) {
+    if (!error_ && v.size() > max) error_ = std::string(field) + ": longer than " + std::to_string(max) + " bytes";
+  }
+  void require(bool ok, const std::string& message) {
+    if (!error_ && !ok) error_ = message;
+  }
+  Status status() const { return error_ ? Status(make_error(*error_)) : ok_status(); }
+
+ private:
+  static std::string json_number(double v) {
+    if (std::isnan(v)) return "NaN";
+    if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+    std::ostringstream out;
+    out << v;
+    return out.str();
+  }
+  std::optional<std::string> error_;
+};
+
+}  // namespace
+
+Status check_wire_ranges(const MetricRecord& r) {
+  constexpr double kMaxMs = 1e9;
+  constexpr std::uint64_t kMaxCount = std::uint64_t{1} << 53;  // exact in a double
+  RangeCheck c;
+  c.require(r.frame_id >= 1, "frame_id: must be >= 1");
+  c.require(r.start_ns >= 0 && r.end_ns >= r.start_ns, "start_ns, end_ns: must satisfy 0 <= start_ns <= end_ns");
+  c.require(!r.gpu_start_ns || !r.gpu_end_ns || (*r.gpu_start_ns >= 0 && *r.gpu_end_ns >= *r.gpu_start_ns),
+            "gpu_start_ns, gpu_end_ns: must satisfy 0 <= gpu_start_ns <= gpu_end_ns");
+  c.require(r.subgroup_size <= 1024, "subgroup_size: must be at most 1024");
+  c.text("device", r.device, 256);
+  c.text("variant", r.variant, 512);
+  c.require(r.variant_notes.size() <= 64, "variant_notes: more than 64 entries");
+  for (const auto& note : r.variant_notes) c.text("variant_notes[]", note, 512);
+  c.text("volume", r.volume, 4096);
+  c.text("transfer_function", r.transfer_function, 256);
+  c.text("reference", r.reference, 4096);
+  if (auto s = validate(r.view); !s) c.require(false, "view: " + s.error().message);
+  if (auto s = validate(r.params); !s) c.require(false, "params: " + s.error().message);
+  c.number("frame_ms", r.frame_ms, 0.0, kMaxMs);
+  c.number("time_ms", r.time_ms, 0.0, kMaxMs);
+  c.number("upscale_ms", r.upscale_ms, 0.0, kMaxMs);
+  const FrameBreakdown& b = r.breakdown;
+  c.number("breakdown.upload_ms", b.upload_ms, 0.0, kMaxMs);
+  c.number("breakdown.gpu_ms", b.gpu_ms, 0.0, kMaxMs);
+  c.number("breakdown.readback_ms", b.readback_ms, 0.0, kMaxMs);
+  c.number("breakdown.quality_ms", b.quality_ms, 0.0, kMaxMs);
+  c.number("breakdown.blend_ms", b.blend_ms, 0.0, kMaxMs);
+  c.number("breakdown.present_ms", b.present_ms, 0.0, kMaxMs);
+  c.number("util", r.util, 0.0, 100.0);
+  const std::uint64_t grid = std::uint64_t{r.lowres.width} * r.lowres.height;
+  const std::uint64_t tile = std::uint64_t{r.view.tile.width + 2} * (r.view.tile.height + 2);
+  c.require(grid <= tile, "lowres.size: more samples than the tile has pixels");
+  c.at_most("rays", r.rays, grid, "the samples of the low-resolution grid");
+  c.at_most("samples", r.samples, kMaxCount, "2^53");
+  c.at_most("iterations", r.iterations, kMaxCount, "2^53");
+  c.at_most("td", r.td, kMaxCount, "2^53");
+  if (r.samples) c.at_most("non_empty", r.non_empty, *r.samples, "samples");
+  if (r.rays) c.at_most("ert_rays", r.ert_rays, *r.rays, "rays");
+  c.number("ert_percent", r.ert_percent, 0.0, 100.0);
+  c.number("psnr", r.psnr, 0.0, std::numeric_limits<double>::infinity());
+  c.number("mssim", r.mssim, -1.0, 1.0);
+  c.number("ssim", r.ssim, -1.0, 1.0);
+  c.require(!r.mssim_scales || (*r.mssim_scales >= 0 && *r.mssim_scales <= 5), "mssim_scales: must be in 0..5");
+  c.number("reference_ms", r.reference_ms, 0.0, kMaxMs);
+  c.require(r.frames >= 1 && r.frames <= 1'000'000, "frames: must be in 1..1000000");
+  c.number("frame_ms_min", r.frame_ms_min, 0.0, kMaxMs);
+  c.number("frame_ms_max", r.frame_ms_max, 0.0, kMaxMs);
+  c.number("time_ms_min", r.time_ms_min, 0.0, kMaxMs);
+  c.number("time_ms_max", r.time_ms_max, 0.0, kMaxMs);
+  return c.status();
 }
 
 }  // namespace voltune

@@ -86,6 +86,13 @@ nlohmann::json to_json(const MetricRecord& record);
 // "cpu" or "none", and not "none" when util is set.
 Result<MetricRecord> metric_record_from_json(const nlohmann::json& j, const std::string& what);
 
+// The ranges a record from the wire must respect (files keep what they
+// hold): every number finite and plausible (times in [0, 1e9] ms, quality in
+// its range, util in [0, 100]), counters consistent (non_empty <= samples,
+// ert_rays <= rays, rays <= the samples of the low-resolution grid), the view
+// and params valid, strings bounded. The message names the field.
+Status check_wire_ranges(const MetricRecord& record);
+
 // A double that may be +-inf, as the JSON above encodes it.
 nlohmann::json number_or_inf(double value);
 Result<double> number_or_inf_from_json(const nlohmann::json& j, const std::string& what);

@@ -23,6 +23,7 @@ constexpr std::uint64_t kU64Max = std::numeric_limits<std::uint64_t>::max();
 constexpr double kHuge = std::numeric_limits<double>::max();
 constexpr int kMaxDepth = 32;
 constexpr std::size_t kMaxText = 4096;
+constexpr std::size_t kMaxSession = 128;
 constexpr std::array<std::uint8_t, 8> kPngSignature = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
 
 // ---- enum names -----------------------------------------------------------
@@ -137,7 +138,8 @@ constexpr std::string_view kParamsKeys[] = {"sampleDist", "imageFactor", "ert", 
 // ---- bodies: to_json and read ---------------------------------------------
 
 json body_json(const State& m) {
-  return {{"state_seq", m.state_seq},
+  return {{"head_session", m.head_session},
+          {"state_seq", m.state_seq},
           {"camera", m.camera.to_json()},
           {"params", m.params.to_json()},
           {"transfer_function", m.transfer_function.to_json()},
@@ -145,12 +147,15 @@ json body_json(const State& m) {
           {"reference_params", m.reference_params.to_json()}};
 }
 json body_json(const Frame& m) {
-  return {{"frame_id", m.frame_id},
+  return {{"head_session", m.head_session},
+          {"frame_id", m.frame_id},
           {"state_seq", m.state_seq},
           {"want_image", name_of(kImageRequests, m.want_image)},
           {"preview_width", m.preview_width}};
 }
-json body_json(const Command& m) { return {{"command", name_of(kCommands, m.command)}}; }
+json body_json(const Command& m) {
+  return {{"head_session", m.head_session}, {"command", name_of(kCommands, m.command)}};
+}
 json body_json(const Welcome& m) { return {{"node", m.node}, {"head_session", m.head_session}}; }
 json body_json(const Hello& m) {
   return {{"node", m.node}, {"pid", m.pid}, {"device", m.device}, {"protocol", m.protocol},
@@ -161,13 +166,20 @@ json body_json(const Heartbeat& m) {
           {"last_frame_id", m.last_frame_id}};
 }
 json body_json(const Record& m) {
-  return {{"node", m.node}, {"frame_id", m.frame_id}, {"record", voltune::to_json(m.record)}};
+  return {{"node", m.node}, {"head_session", m.head_session}, {"frame_id", m.frame_id},
+          {"record", voltune::to_json(m.record)}};
 }
 json body_json(const FrameDone& m) {
-  return {{"node", m.node}, {"frame_id", m.frame_id}, {"state_seq", m.state_seq}, {"frame_ms", m.frame_ms}};
+  return {{"node", m.node}, {"head_session", m.head_session}, {"frame_id", m.frame_id},
+          {"state_seq", m.state_seq}, {"frame_ms", m.frame_ms}};
+}
+json body_json(const FrameFailed& m) {
+  return {{"node", m.node}, {"head_session", m.head_session}, {"frame_id", m.frame_id},
+          {"state_seq", m.state_seq}, {"message", m.message}};
 }
 json body_json(const TileImage& m) {
   return {{"node", m.node},
+          {"head_session", m.head_session},
           {"frame_id", m.frame_id},
           {"kind", name_of(kImageKinds, m.kind)},
           {"width", m.width},
@@ -179,8 +191,12 @@ json body_json(const ErrorReport& m) { return {{"node", m.node}, {"message", m.m
 
 // Each reader gets the "body" object reader (keys checked by the caller's
 // table) and the envelope's "v".
+// A head session id: what Welcome hands out and every later message names.
+std::string read_session(JsonReader& b) { return b.string("head_session", 1, kMaxSession); }
+
 State read_state(JsonReader& b, int) {
   State m;
+  m.head_session = read_session(b);
   m.state_seq = b.uint("state_seq", 0, kU64Max);
   m.camera = read_camera(b.object("camera", kCameraKeys));
   m.params = read_params(b.object("params", kParamsKeys));
@@ -200,6 +216,7 @@ State read_state(JsonReader& b, int) {
 
 Frame read_frame(JsonReader& b, int) {
   Frame m;
+  m.head_session = read_session(b);
   m.frame_id = b.uint("frame_id", 1, kU64Max);
   m.state_seq = b.uint("state_seq", 0, kU64Max);
   m.want_image = read_enum(b, "want_image", kImageRequests);
@@ -207,12 +224,17 @@ Frame read_frame(JsonReader& b, int) {
   return m;
 }
 
-Command read_command(JsonReader& b, int) { return {read_enum(b, "command", kCommands)}; }
+Command read_command(JsonReader& b, int) {
+  Command m;
+  m.head_session = read_session(b);
+  m.command = read_enum(b, "command", kCommands);
+  return m;
+}
 
 Welcome read_welcome(JsonReader& b, int) {
   Welcome m;
   m.node = read_node(b);
-  m.head_session = b.string("head_session", 1, 128);
+  m.head_session = read_session(b);
   return m;
 }
 
@@ -241,7 +263,7 @@ Hello read_hello(JsonReader& b, int version) {
 Heartbeat read_heartbeat(JsonReader& b, int) {
   Heartbeat m;
   m.node = read_node(b);
-  m.head_session = b.string("head_session", 0, 128);
+  m.head_session = b.string("head_session", 0, kMaxSession);  // "" before any welcome
   m.state_seq = b.uint("state_seq", 0, kU64Max);
   m.last_frame_id = b.uint("last_frame_id", 0, kU64Max);
   return m;
@@ -250,6 +272,7 @@ Heartbeat read_heartbeat(JsonReader& b, int) {
 Record read_record(JsonReader& b, int) {
   Record m;
   m.node = read_node(b);
+  m.head_session = read_session(b);
   m.frame_id = b.uint("frame_id", 1, kU64Max);
   const json* rec = b.value("record", json::value_t::object);
   if (!rec || !b.ok()) return m;
@@ -261,6 +284,8 @@ Record read_record(JsonReader& b, int) {
   } else if (parsed->frame_id != m.frame_id) {
     b.fail(b.path("record.frame_id"), std::to_string(parsed->frame_id) + " differs from body.frame_id " +
                                           std::to_string(m.frame_id));
+  } else if (auto s = check_wire_ranges(*parsed); !s) {
+    b.fail(b.path("record"), s.error().message);
   } else {
     m.record = std::move(*parsed);
   }
@@ -270,15 +295,27 @@ Record read_record(JsonReader& b, int) {
 FrameDone read_frame_done(JsonReader& b, int) {
   FrameDone m;
   m.node = read_node(b);
+  m.head_session = read_session(b);
   m.frame_id = b.uint("frame_id", 1, kU64Max);
   m.state_seq = b.uint("state_seq", 0, kU64Max);
   m.frame_ms = b.number("frame_ms", 0.0, 1e9);
   return m;
 }
 
+FrameFailed read_frame_failed(JsonReader& b, int) {
+  FrameFailed m;
+  m.node = read_node(b);
+  m.head_session = read_session(b);
+  m.frame_id = b.uint("frame_id", 1, kU64Max);
+  m.state_seq = b.uint("state_seq", 0, kU64Max);
+  m.message = b.string("message", 1, kMaxText);
+  return m;
+}
+
 TileImage read_tile_image(JsonReader& b, int) {
   TileImage m;
   m.node = read_node(b);
+  m.head_session = read_session(b);
   m.frame_id = b.uint("frame_id", 1, kU64Max);
   m.kind = read_enum(b, "kind", kImageKinds);
   const std::uint64_t max_width = m.kind == ImageKind::Preview ? kMaxPreviewWidth : kMaxImageSide;
@@ -319,16 +356,17 @@ ErrorReport read_error(JsonReader& b, int) {
 
 // ---- the type table ---------------------------------------------------------
 
-constexpr std::string_view kStateKeys[] = {"state_seq", "camera", "params", "transfer_function", "volume",
+constexpr std::string_view kStateKeys[] = {"head_session", "state_seq", "camera", "params", "transfer_function", "volume",
                                            "reference_params"};
-constexpr std::string_view kFrameKeys[] = {"frame_id", "state_seq", "want_image", "preview_width"};
-constexpr std::string_view kCommandKeys[] = {"command"};
+constexpr std::string_view kFrameKeys[] = {"head_session", "frame_id", "state_seq", "want_image", "preview_width"};
+constexpr std::string_view kCommandKeys[] = {"head_session", "command"};
 constexpr std::string_view kWelcomeKeys[] = {"node", "head_session"};
 constexpr std::string_view kHelloKeys[] = {"node", "pid", "device", "protocol", "capabilities"};
 constexpr std::string_view kHeartbeatKeys[] = {"node", "head_session", "state_seq", "last_frame_id"};
-constexpr std::string_view kRecordKeys[] = {"node", "frame_id", "record"};
-constexpr std::string_view kFrameDoneKeys[] = {"node", "frame_id", "state_seq", "frame_ms"};
-constexpr std::string_view kTileImageKeys[] = {"node", "frame_id", "kind", "width", "height", "encoding", "data"};
+constexpr std::string_view kRecordKeys[] = {"node", "head_session", "frame_id", "record"};
+constexpr std::string_view kFrameDoneKeys[] = {"node", "head_session", "frame_id", "state_seq", "frame_ms"};
+constexpr std::string_view kFrameFailedKeys[] = {"node", "head_session", "frame_id", "state_seq", "message"};
+constexpr std::string_view kTileImageKeys[] = {"node", "head_session", "frame_id", "kind", "width", "height", "encoding", "data"};
 constexpr std::string_view kErrorKeys[] = {"node", "message"};
 
 struct TypeInfo {
@@ -353,6 +391,7 @@ const std::array<TypeInfo, std::variant_size_v<AnyMessage>>& types() {
       {Heartbeat::kType, false, true, kHeartbeatKeys, read_any<Heartbeat, read_heartbeat>},
       {Record::kType, false, true, kRecordKeys, read_any<Record, read_record>},
       {FrameDone::kType, false, true, kFrameDoneKeys, read_any<FrameDone, read_frame_done>},
+      {FrameFailed::kType, false, true, kFrameFailedKeys, read_any<FrameFailed, read_frame_failed>},
       {TileImage::kType, false, true, kTileImageKeys, read_any<TileImage, read_tile_image>},
       {ErrorReport::kType, true, true, kErrorKeys, read_any<ErrorReport, read_error>},
   }};
@@ -513,6 +552,16 @@ ParseResult parse_message(std::string_view bytes, const std::string& origin, Cha
   }
 }
 
+void NodeStatus::count_foreign(std::string why) {
+  ++foreign;
+  last_error = std::move(why);
+}
+
+void NodeStatus::count_unasked(std::string why) {
+  ++unasked;
+  last_error = std::move(why);
+}
+
 void NodeStatus::count(const ProtocolError& error) {
   switch (error.kind) {
     case ProtocolErrorKind::Malformed: ++malformed; break;
@@ -528,6 +577,8 @@ json NodeStatus::to_json() const {
           {"oversized", oversized},
           {"unknown_type", unknown_type},
           {"version_mismatch", version_mismatch},
+          {"foreign", foreign},
+          {"unasked", unasked},
           {"rejected", rejected()},
           {"last_error", last_error}};
 }

@@ -19,7 +19,9 @@
 
 namespace voltune::protocol {
 
-inline constexpr int kProtocolVersion = 1;
+// 2: every head event names its head session, the records socket is
+// ROUTER/DEALER (the head knows which connection spoke), frame_failed.
+inline constexpr int kProtocolVersion = 2;
 // Largest encoded message except tile images; checked before parsing.
 inline constexpr std::size_t kMaxMessageBytes = 64 * 1024;
 // Largest tile_image: a full 2400x4096 RGBA8 tile of the reference wall is
@@ -45,6 +47,9 @@ enum class CommandKind { CaptureReference, Clear, Quit };
 // The whole state, on every change and periodically, so late joiners catch up.
 struct State {
   static constexpr std::string_view kType = "state";
+  // The head session this state belongs to: a daemon applies only the states
+  // of the session it joined (a new head's state_seq counts from 1 again).
+  std::string head_session;
   std::uint64_t state_seq = 0;  // increases with every change
   Camera camera;
   RenderParams params;
@@ -55,6 +60,7 @@ struct State {
 
 struct Frame {
   static constexpr std::string_view kType = "frame";
+  std::string head_session;
   std::uint64_t frame_id = 1;  // from 1; 0 means "no frame yet" in heartbeats
   std::uint64_t state_seq = 0;  // the state this frame must be rendered with
   ImageRequest want_image = ImageRequest::None;
@@ -63,6 +69,7 @@ struct Frame {
 
 struct Command {
   static constexpr std::string_view kType = "command";
+  std::string head_session;
   CommandKind command = CommandKind::Clear;
 };
 
@@ -96,6 +103,7 @@ struct Heartbeat {
 struct Record {
   static constexpr std::string_view kType = "record";
   std::string node;
+  std::string head_session;  // the session that asked for the frame
   std::uint64_t frame_id = 0;
   MetricRecord record;  // its node and frame_id equal the message's
 };
@@ -103,14 +111,28 @@ struct Record {
 struct FrameDone {
   static constexpr std::string_view kType = "frame_done";
   std::string node;
+  std::string head_session;
   std::uint64_t frame_id = 0;
   std::uint64_t state_seq = 0;
   double frame_ms = 0.0;
 };
 
+// The node cannot render a frame it was asked for (no volume, a load error,
+// a device error): the head ends the frame for this node with `message`
+// instead of waiting.
+struct FrameFailed {
+  static constexpr std::string_view kType = "frame_failed";
+  std::string node;
+  std::string head_session;
+  std::uint64_t frame_id = 0;
+  std::uint64_t state_seq = 0;
+  std::string message;
+};
+
 struct TileImage {
   static constexpr std::string_view kType = "tile_image";
   std::string node;
+  std::string head_session;
   std::uint64_t frame_id = 0;
   ImageKind kind = ImageKind::Preview;
   std::uint32_t width = 0, height = 0;
@@ -131,7 +153,7 @@ struct ErrorReport {
 };
 
 using AnyMessage = std::variant<State, Frame, Command, Welcome, Hello, Heartbeat, Record, FrameDone,
-                                TileImage, ErrorReport>;
+                                FrameFailed, TileImage, ErrorReport>;
 
 // The envelope: {"v": version, "type": ..., "seq": ..., "body": {...}}.
 struct Message {
@@ -196,11 +218,21 @@ ParseResult parse_message(std::string_view bytes, const std::string& origin, Cha
 
 // What a receiver keeps per peer: rejected messages by kind and the last
 // reason, shown in the node's status.
+// Besides what the parser rejects, the head refuses well-formed messages
+// that cannot be true: `foreign` names this node but came from another
+// connection (or CURVE key) than the one that holds its name; `unasked`
+// concerns a frame the head did not ask of this node, repeats one already
+// taken, or does not match what was asked (scene, tile, sizes).
 struct NodeStatus {
   std::uint64_t malformed = 0, oversized = 0, unknown_type = 0, version_mismatch = 0;
+  std::uint64_t foreign = 0, unasked = 0;
   std::string last_error;
   void count(const ProtocolError& error);
-  std::uint64_t rejected() const { return malformed + oversized + unknown_type + version_mismatch; }
+  void count_foreign(std::string why);
+  void count_unasked(std::string why);
+  std::uint64_t rejected() const {
+    return malformed + oversized + unknown_type + version_mismatch + foreign + unasked;
+  }
   nlohmann::json to_json() const;
 };
 

@@ -20,6 +20,7 @@ namespace {
 
 constexpr std::uint32_t kMaxWallSide = 65536;
 constexpr std::uint32_t kMaxTimeoutMs = 3'600'000;
+constexpr std::uint32_t kMaxFrameTimeoutMs = 86'400'000;
 constexpr std::size_t kMaxHostLength = 255;
 
 std::string node_path(std::size_t i) { return "nodes[" + std::to_string(i) + "]"; }
@@ -325,7 +326,7 @@ std::optional<CurveKeys> read_curve(JsonReader& parent) {
 }  // namespace
 
 Result<WallConfig> wall_config_from_json(const json& j, const std::string& what) {
-  JsonReader r(j, what, {"name", "description", "wall", "head", "timeouts", "nodes"});
+  JsonReader r(j, what, {"name", "description", "wall", "head", "timeouts", "data_dirs", "nodes"});
   WallConfig c;
   c.name = r.string("name", 1, 256);
   if (r.has("description")) c.description = r.string("description", 0, 4096);
@@ -338,11 +339,24 @@ Result<WallConfig> wall_config_from_json(const json& j, const std::string& what)
   c.head.event_port = static_cast<std::uint16_t>(head.uint("event_port", 1, 65535));
   c.head.record_port = static_cast<std::uint16_t>(head.uint("record_port", 1, 65535));
   c.head.curve = read_curve(head);
-  JsonReader timeouts = r.object("timeouts", {"node_lost_ms", "heartbeat_ms"}, /*optional=*/true);
+  JsonReader timeouts = r.object("timeouts", {"node_lost_ms", "heartbeat_ms", "frame_ms"}, /*optional=*/true);
   c.timeouts.node_lost_ms =
       static_cast<std::uint32_t>(timeouts.uint_or("node_lost_ms", Timeouts{}.node_lost_ms, 1, kMaxTimeoutMs));
   c.timeouts.heartbeat_ms =
       static_cast<std::uint32_t>(timeouts.uint_or("heartbeat_ms", Timeouts{}.heartbeat_ms, 1, kMaxTimeoutMs));
+  c.timeouts.frame_ms =
+      static_cast<std::uint32_t>(timeouts.uint_or("frame_ms", Timeouts{}.frame_ms, 1, kMaxFrameTimeoutMs));
+  if (const json* dirs = r.has("data_dirs") ? r.value("data_dirs", json::value_t::array) : nullptr) {
+    if (dirs->size() > 64) r.fail(r.path("data_dirs"), "more than 64 folders");
+    for (std::size_t i = 0; r.ok() && i < dirs->size(); ++i) {
+      const json& d = (*dirs)[i];
+      if (!d.is_string() || d.get_ref<const std::string&>().empty() || d.get_ref<const std::string&>().size() > 4096) {
+        r.fail(r.path("data_dirs") + "[" + std::to_string(i) + "]", "must be a folder path of 1..4096 bytes");
+      } else {
+        c.data_dirs.push_back(d.get<std::string>());
+      }
+    }
+  }
   const json* nodes = r.value("nodes", json::value_t::array);
   if (nodes && nodes->empty()) r.fail(r.path("nodes"), "a wall needs at least one node");
   for (std::size_t i = 0; nodes && r.ok() && i < nodes->size(); ++i) {
@@ -385,6 +399,7 @@ Result<WallConfig> load_wall_config(const std::string& path) {
   auto c = wall_config_from_json(*j, path);
   if (!c) return c;
   if (c->head.curve) c->head.curve->secret_file = resolve_next_to(path, c->head.curve->secret_file);
+  for (auto& d : c->data_dirs) d = resolve_next_to(path, d);
   for (auto& n : c->nodes) {
     if (n.curve) n.curve->secret_file = resolve_next_to(path, n.curve->secret_file);
   }
@@ -401,8 +416,76 @@ json to_json(const WallConfig& c) {
           {"description", c.description},
           {"wall", {{"width", c.wall_width}, {"height", c.wall_height}}},
           {"head", head},
-          {"timeouts", {{"node_lost_ms", c.timeouts.node_lost_ms}, {"heartbeat_ms", c.timeouts.heartbeat_ms}}},
+          {"timeouts", {{"node_lost_ms", c.timeouts.node_lost_ms},
+                        {"heartbeat_ms", c.timeouts.heartbeat_ms},
+                        {"frame_ms", c.timeouts.frame_ms}}},
+          {"data_dirs", c.data_dirs},
           {"nodes", nodes}};
+}
+
+bool is_loopback_host(std::string_view host) {
+  if (host == "localhost" || host == "lo" || host == "::1" || host == "[::1]") return true;
+  // 127.0.0.0/8 as a dotted quad.
+  if (!host.starts_with("127.")) return false;
+  int dots = 0;
+  for (const char ch : host) {
+    if (ch == '.') ++dots;
+    else if (ch < '0' || ch > '9') return false;
+  }
+  return dots == 3;
+}
+
+namespace {
+// The first address of the wall beyond loopback, "" when none.
+std::string first_remote_address(const WallConfig& c) {
+  if (!is_loopback_host(c.head.bind)) return "head.bind '" + c.head.bind + "'";
+  if (!is_loopback_host(c.head.host)) return "head.host '" + c.head.host + "'";
+  for (std::size_t i = 0; i < c.nodes.size(); ++i) {
+    if (!is_loopback_host(c.nodes[i].bind)) return node_path(i) + ".bind '" + c.nodes[i].bind + "'";
+  }
+  return {};
+}
+}  // namespace
+
+bool runs_insecure(const WallConfig& config) { return !config.head.curve && !first_remote_address(config).empty(); }
+
+Status check_transport_security(const WallConfig& config, bool insecure, const std::string& what) {
+  if (config.head.curve || insecure) return ok_status();
+  const std::string remote = first_remote_address(config);
+  if (remote.empty()) return ok_status();
+  return make_error(what + ": " + remote +
+                    " is beyond loopback and the wall has no CURVE keys, so anyone on that network could "
+                    "drive the daemons or speak for a node. Secure it with `voltune-head keygen --wall " + what +
+                    " --dir KEYS --out SECURE.json`, or pass --insecure to run it unprotected");
+}
+
+bool is_procedural_spec(std::string_view spec) {
+  const auto colon = spec.find(':');
+  return colon != std::string_view::npos && colon > 0 &&
+         std::all_of(spec.begin(), spec.begin() + static_cast<std::ptrdiff_t>(colon),
+                     [](char ch) { return std::isalpha(static_cast<unsigned char>(ch)) != 0; });
+}
+
+Status check_volume_allowed(const WallConfig& config, std::string_view spec) {
+  if (is_procedural_spec(spec)) return ok_status();
+  if (config.data_dirs.empty()) {
+    return make_error("volume '" + std::string(spec) + "': wall '" + config.name +
+                      "' allows procedural volumes only (it lists no data_dirs)");
+  }
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  // Canonical: "..", "." and symbolic links resolved, so neither can lead out.
+  const fs::path file = fs::weakly_canonical(fs::absolute(fs::path(std::string(spec)), ec), ec);
+  std::string dirs;
+  for (const auto& d : config.data_dirs) {
+    std::error_code dec;
+    std::string dir = fs::weakly_canonical(fs::absolute(fs::path(d), dec), dec).string();
+    while (dir.size() > 1 && dir.back() == '/') dir.pop_back();
+    if (!ec && !dec && file.string().starts_with(dir == "/" ? dir : dir + "/")) return ok_status();
+    dirs += (dirs.empty() ? "" : ", ") + d;
+  }
+  return make_error("volume '" + std::string(spec) + "' is outside the data folders of wall '" + config.name + "' (" +
+                    dirs + "): add its folder to data_dirs in the wall file");
 }
 
 Result<std::size_t> find_node(const WallConfig& config, std::string_view id) {

@@ -56,6 +56,9 @@ struct HeadConfig {
 struct Timeouts {
   std::uint32_t node_lost_ms = 3000;  // silence after which a node is declared lost
   std::uint32_t heartbeat_ms = 500;   // how often an idle daemon says it is alive
+  // A live node that has neither finished nor failed a frame this long after
+  // it was asked has failed it (a hung device keeps heartbeating).
+  std::uint32_t frame_ms = 600'000;
   bool operator==(const Timeouts&) const = default;
 };
 
@@ -65,6 +68,10 @@ struct WallConfig {
   std::uint32_t wall_width = 0, wall_height = 0;
   HeadConfig head;
   Timeouts timeouts;
+  // Folders the daemons may load volume files from (absolute once loaded:
+  // relative entries are resolved against the wall file's folder). Empty:
+  // procedural volumes only. Files outside are refused before they are looked at.
+  std::vector<std::string> data_dirs;
   std::vector<NodeConfig> nodes;
   bool operator==(const WallConfig&) const = default;
 };
@@ -85,6 +92,27 @@ Result<WallConfig> wall_config_from_json(const nlohmann::json& j, const std::str
 Status validate(const WallConfig& config, const std::string& what);
 // Every field written, so wall_config_from_json(to_json(c)) == c.
 nlohmann::json to_json(const WallConfig& config);
+
+// Whether `host` (an address or name from the wall file) stays on this
+// machine: 127.0.0.0/8, ::1, localhost, or the loopback interface "lo".
+bool is_loopback_host(std::string_view host);
+// A wall whose head or node sockets use an address beyond loopback must have
+// CURVE keys, unless the user said --insecure: without them anyone on that
+// network can drive the daemons or speak for a node (docs/wall.md, security).
+// The error names the address, the risk and both ways out.
+Status check_transport_security(const WallConfig& config, bool insecure, const std::string& what);
+// True when the wall runs without CURVE keys and beyond loopback (what
+// --insecure allowed): the GUI shows it.
+bool runs_insecure(const WallConfig& config);
+
+// "word:..." with a word of letters and no path before the colon: a
+// procedural volume spec (ml:N, sphere:N, jet:WxHxD), never a file.
+bool is_procedural_spec(std::string_view spec);
+
+// Whether volume `spec` may be loaded on this wall: procedural specs always;
+// a file only when its canonical path lies inside one of `data_dirs`. The
+// error does not say whether the file exists.
+Status check_volume_allowed(const WallConfig& config, std::string_view spec);
 
 // Node ids are topics and file names: 1..64 of [A-Za-z0-9._-], not "all".
 bool is_valid_node_id(std::string_view id);

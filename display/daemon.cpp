@@ -3,7 +3,9 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <filesystem>
 #include <future>
+#include <random>
 #include <csignal>
 #include <cstdlib>
 #include <cstdio>
@@ -41,15 +43,24 @@ DisplayDaemon::DisplayDaemon(const DaemonOptions& options, GpuContext& gpu, Pres
       view_(tile_view(options.wall, options.node)),
       context_(1),
       events_(context_, zmq::socket_type::sub),
-      records_(context_, zmq::socket_type::push),
+      records_(context_, zmq::socket_type::dealer),
       trace_(std::getenv("VOLTUNE_TRACE") != nullptr) {
   events_.set(zmq::sockopt::linger, 0);
   events_.set(zmq::sockopt::subscribe, std::string(protocol::kTopicAll));
   events_.set(zmq::sockopt::subscribe, node_id_);
   // Records must not be lost: queue while the head is away, and let a few
-  // seconds of them drain at exit.
+  // seconds of them drain at exit (run() shortens that when no head is there).
   records_.set(zmq::sockopt::sndhwm, 100000);
   records_.set(zmq::sockopt::linger, 5000);
+  // A routing id of our own (random, never starting with 0, which ZeroMQ
+  // reserves): the head ties this node's name to it, and it survives a
+  // reconnect, so the head keeps knowing who speaks.
+  {
+    std::random_device rd;
+    std::string id(16, '\0');
+    for (auto& ch : id) ch = static_cast<char>(1 + rd() % 255);
+    records_.set(zmq::sockopt::routing_id, zmq::buffer(id));
+  }
   if (const auto& head_keys = options.wall.head.curve) {
     const CurveKeys& own = *options.wall.nodes.at(options.node).curve;
     for (auto* socket : {&events_, &records_}) {
@@ -89,6 +100,15 @@ void DisplayDaemon::send_error(const std::string& message) {
 }
 
 int DisplayDaemon::run() {
+  const int rc = serve();
+  // Records still queued go out if a head is listening; with none heard of
+  // lately they could only wait for the linger to run out.
+  const bool head_near = Clock::now() - last_head_event_ < 4 * std::chrono::milliseconds(options_.wall.timeouts.heartbeat_ms);
+  records_.set(zmq::sockopt::linger, head_near ? 2000 : 0);
+  return rc;
+}
+
+int DisplayDaemon::serve() {
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   const auto heartbeat = std::chrono::milliseconds(options_.wall.timeouts.heartbeat_ms);
@@ -108,7 +128,12 @@ int DisplayDaemon::run() {
       last_sent = Clock::now();
     }
     zmq::pollitem_t items[] = {{static_cast<void*>(events_), 0, ZMQ_POLLIN, 0}};
-    zmq::poll(items, 1, std::chrono::milliseconds(std::max<long>(1, heartbeat.count() / 4)));
+    try {
+      zmq::poll(items, 1, std::chrono::milliseconds(std::max<long>(1, heartbeat.count() / 4)));
+    } catch (const zmq::error_t& e) {
+      if (e.num() == EINTR) continue;  // SIGTERM or SIGINT: the loop condition ends it
+      throw;
+    }
     if ((items[0].revents & ZMQ_POLLIN) != 0) {
       std::vector<zmq::message_t> parts;
       const auto received = zmq::recv_multipart(events_, std::back_inserter(parts), zmq::recv_flags::dontwait);
@@ -146,20 +171,17 @@ bool DisplayDaemon::handle_event(const std::string& topic, const std::string& by
     }
     return true;
   }
+  last_head_event_ = Clock::now();
   return std::visit(
       [&](const auto& m) -> bool {
         using T = std::decay_t<decltype(m)>;
         if constexpr (std::is_same_v<T, protocol::Welcome>) {
-          if (m.node == node_id_ && m.head_session != head_session_) {
-            if (!head_session_.empty()) log_line(node_id_, "the head restarted; joining its new session");
-            head_session_ = m.head_session;
-            last_frame_id_ = 0;  // a new head counts its frames from 1 again
-            // A heartbeat naming the session tells the head its events reach us.
-            send_heartbeat();
-          }
+          if (m.node == node_id_ && m.head_session != head_session_) join_session(m.head_session);
         } else if constexpr (std::is_same_v<T, protocol::State>) {
+          if (!of_my_session(m.head_session, T::kType)) return true;
           if (!state_ || m.state_seq > state_->state_seq) apply_state(m);
         } else if constexpr (std::is_same_v<T, protocol::Frame>) {
+          if (!of_my_session(m.head_session, T::kType)) return true;
           if (m.frame_id <= last_frame_id_) return true;  // a re-sent request we already served
           if (state_ && state_->state_seq >= m.state_seq) {
             render_frame(m);
@@ -167,6 +189,7 @@ bool DisplayDaemon::handle_event(const std::string& topic, const std::string& by
             pending_frame_ = m;  // its state is on its way
           }
         } else if constexpr (std::is_same_v<T, protocol::Command>) {
+          if (!of_my_session(m.head_session, T::kType)) return true;
           switch (m.command) {
             case protocol::CommandKind::Quit: quit_ = true; break;
             case protocol::CommandKind::Clear: references_ = ReferenceCache(options_.reference_cache); break;
@@ -182,20 +205,78 @@ bool DisplayDaemon::handle_event(const std::string& topic, const std::string& by
       parsed->body);
 }
 
+bool DisplayDaemon::of_my_session(const std::string& head_session, std::string_view type) {
+  if (!head_session_.empty() && head_session == head_session_) return true;
+  // Before a welcome, or from another head (an earlier one's last events, or
+  // a program holding the head's ports): nothing of it may stick.
+  if (foreign_sessions_.size() < 64 && foreign_sessions_.insert(head_session).second) {
+    log_line(node_id_, "ignoring '" + std::string(type) + "' of head session '" + head_session.substr(0, 64) +
+                           "' (" + (head_session_.empty() ? "not welcomed yet" : "joined '" + head_session_ + "'") +
+                           ")");
+  }
+  return false;
+}
+
+void DisplayDaemon::join_session(const std::string& head_session) {
+  if (!head_session_.empty()) log_line(node_id_, "a new head session; starting clean");
+  head_session_ = head_session;
+  // Nothing of the previous head survives: its state (a new head counts
+  // state_seq from 1 again), its frame counter and a frame waiting for its
+  // state. The loaded volume stays as a cache, checked again on the next state.
+  state_.reset();
+  pending_frame_.reset();
+  last_frame_id_ = 0;
+  foreign_sessions_.clear();
+  // A heartbeat naming the session tells the head its events reach us.
+  send_heartbeat();
+}
+
+namespace {
+
+// A file volume's modification time and size, to notice it changed on disk
+// between sessions; nothing for procedural specs.
+std::optional<std::pair<std::int64_t, std::uintmax_t>> volume_stamp(const std::string& spec) {
+  std::error_code ec;
+  const std::filesystem::path path(spec);
+  if (!std::filesystem::is_regular_file(path, ec)) return std::nullopt;
+  const auto size = std::filesystem::file_size(path, ec);
+  const auto time = std::filesystem::last_write_time(path, ec);
+  if (ec) return std::nullopt;
+  return std::pair{static_cast<std::int64_t>(time.time_since_epoch().count()), size};
+}
+
+}  // namespace
+
+Status DisplayDaemon::load_volume_for(const std::string& spec) {
+  // The wall's data folders first: a path outside is refused without
+  // looking at it, so the reply does not tell whether it exists.
+  if (auto allowed = check_volume_allowed(options_.wall, spec); !allowed) return allowed.error();
+  try {
+    // A procedural spec never names a file, even if one of that name exists.
+    auto volume = is_procedural_spec(spec) ? make_procedural_volume(spec) : load_volume(spec);
+    if (!volume) return volume.error();
+    if (auto s = caster_->set_volume(*volume); !s) return s.error();
+  } catch (const std::exception& e) {  // the loaders return errors; this is the net under them
+    return make_error("volume '" + spec + "': " + e.what());
+  }
+  return ok_status();
+}
+
 void DisplayDaemon::apply_state(const protocol::State& state) {
-  if (state.volume != loaded_volume_) {
+  const bool fresh_session = !state_;
+  if (state.volume != loaded_volume_ || (fresh_session && volume_stamp(state.volume) != loaded_stamp_)) {
     const auto start = Clock::now();
     send_heartbeat();  // a long load must not look like silence
-    auto volume = load_volume(state.volume);
-    if (!volume) {
-      volume_error_ = volume.error().message;
-      send_error(volume_error_);
-    } else if (auto s = caster_->set_volume(*volume); !s) {
+    const bool changed_on_disk = state.volume == loaded_volume_;
+    loaded_volume_.clear();
+    if (changed_on_disk) references_ = ReferenceCache(options_.reference_cache);  // of the old data
+    if (auto s = load_volume_for(state.volume); !s) {
       volume_error_ = s.error().message;
       send_error(volume_error_);
     } else {
       volume_error_.clear();
       loaded_volume_ = state.volume;
+      loaded_stamp_ = volume_stamp(state.volume);
       log_line(node_id_, "loaded " + state.volume + " in " +
                              std::to_string(std::chrono::duration<double>(Clock::now() - start).count()) + " s");
     }
@@ -218,10 +299,22 @@ void DisplayDaemon::capture_reference() {
   if (!r) send_error("reference: " + r.error().message);
 }
 
+void DisplayDaemon::fail_frame(const protocol::Frame& frame, const std::string& why) {
+  log_line(node_id_, "cannot render frame " + std::to_string(frame.frame_id) + ": " + why);
+  last_frame_id_ = frame.frame_id;  // answered: a re-sent request gets no second answer
+  send(protocol::FrameFailed{node_id_, head_session_, frame.frame_id, frame.state_seq, why.substr(0, 4000)});
+}
+
 void DisplayDaemon::render_frame(const protocol::Frame& frame) {
   if (!volume_error_.empty() || loaded_volume_.empty()) {
-    send_error("cannot render frame " + std::to_string(frame.frame_id) + ": " +
-               (volume_error_.empty() ? "no volume loaded" : volume_error_));
+    fail_frame(frame, volume_error_.empty() ? "no volume loaded" : volume_error_);
+    return;
+  }
+  if (state_->state_seq != frame.state_seq) {
+    // The head changes its state only between frames; a frame of an older
+    // state would be rendered with the wrong scene.
+    fail_frame(frame, "asked with state " + std::to_string(frame.state_seq) + ", but state " +
+                          std::to_string(state_->state_seq) + " came before it");
     return;
   }
   RenderOptions options;
@@ -233,9 +326,15 @@ void DisplayDaemon::render_frame(const protocol::Frame& frame) {
                             [&] { return caster_->render(state_->camera, view_, state_->params, options); });
   const auto heartbeat = std::chrono::milliseconds(options_.wall.timeouts.heartbeat_ms);
   while (pending.wait_for(heartbeat) != std::future_status::ready) send_heartbeat();
-  auto result = pending.get();
+  Result<FrameResult> result = make_error("no result");
+  try {
+    result = pending.get();
+  } catch (const std::exception& e) {  // a device error: this frame fails, the head hears why
+    fail_frame(frame, std::string("render: ") + e.what());
+    return;
+  }
   if (!result) {
-    send_error("frame " + std::to_string(frame.frame_id) + ": " + result.error().message);
+    fail_frame(frame, result.error().message);
     return;
   }
   const auto present_start = Clock::now();
@@ -245,7 +344,8 @@ void DisplayDaemon::render_frame(const protocol::Frame& frame) {
   }
   const double present_ms = std::chrono::duration<double, std::milli>(Clock::now() - present_start).count();
   last_frame_id_ = frame.frame_id;
-  send(protocol::FrameDone{node_id_, frame.frame_id, state_->state_seq, result->timings.frame_ms + present_ms});
+  send(protocol::FrameDone{node_id_, head_session_, frame.frame_id, state_->state_seq,
+                           result->timings.frame_ms + present_ms});
 
   // After frame_done: the lock need not wait for quality metrics or images.
   const RecordContext context{node_id_, frame.frame_id, state_->volume, state_->transfer_function.name,
@@ -263,11 +363,12 @@ void DisplayDaemon::render_frame(const protocol::Frame& frame) {
     }
     record.breakdown.quality_ms = std::chrono::duration<double, std::milli>(Clock::now() - q_start).count();
   }
-  send(protocol::Record{node_id_, frame.frame_id, record});
+  send(protocol::Record{node_id_, head_session_, frame.frame_id, record});
 
   if (frame.want_image != protocol::ImageRequest::None) {
     protocol::TileImage image;
     image.node = node_id_;
+    image.head_session = head_session_;
     image.frame_id = frame.frame_id;
     if (frame.want_image == protocol::ImageRequest::Full) {
       image.kind = protocol::ImageKind::Full;

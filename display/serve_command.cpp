@@ -1,5 +1,12 @@
 #include "display/serve_command.hpp"
 
+#include <arpa/inet.h>
+#include <net/if.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -12,6 +19,44 @@
 
 namespace voltune {
 
+namespace {
+
+// ZeroMQ connects from `tcp://BIND:0`; an address this host does not have
+// would leave the daemon retrying silently forever. An interface name is
+// taken as it is (ZeroMQ checks it when connecting).
+Status check_local_address(const std::string& bind) {
+  std::string host = bind;
+  if (host.size() > 2 && host.front() == '[' && host.back() == ']') host = host.substr(1, host.size() - 2);
+  in_addr v4{};
+  in6_addr v6{};
+  const bool is_v4 = inet_pton(AF_INET, host.c_str(), &v4) == 1;
+  const bool is_v6 = !is_v4 && inet_pton(AF_INET6, host.c_str(), &v6) == 1;
+  if (!is_v4 && !is_v6) {
+    if (if_nametoindex(host.c_str()) != 0) return ok_status();
+    return make_error("'" + bind + "' is neither an IP address nor an interface of this host");
+  }
+  const int fd = socket(is_v4 ? AF_INET : AF_INET6, SOCK_STREAM, 0);
+  if (fd < 0) return ok_status();  // cannot tell; ZeroMQ will
+  int rc = 0;
+  if (is_v4) {
+    sockaddr_in a{};
+    a.sin_family = AF_INET;
+    a.sin_addr = v4;
+    rc = ::bind(fd, reinterpret_cast<const sockaddr*>(&a), sizeof(a));
+  } else {
+    sockaddr_in6 a{};
+    a.sin6_family = AF_INET6;
+    a.sin6_addr = v6;
+    rc = ::bind(fd, reinterpret_cast<const sockaddr*>(&a), sizeof(a));
+  }
+  const int err = errno;
+  close(fd);
+  if (rc != 0 && err == EADDRNOTAVAIL) return make_error("'" + bind + "' is not an address of this host");
+  return ok_status();
+}
+
+}  // namespace
+
 CLI::App* add_serve_command(CLI::App& app, ServeCommandOptions& o) {
   CLI::App* cmd = app.add_subcommand("serve", "Run the display daemon of one wall node");
   cmd->add_option("--wall", o.wall, "Wall configuration (JSON)")->required();
@@ -23,6 +68,8 @@ CLI::App* add_serve_command(CLI::App& app, ServeCommandOptions& o) {
   window->excludes(windowed);
   cmd->add_option("--reference-cache", o.reference_cache, "Folder of cached references ('none': memory only)")
       ->capture_default_str();
+  cmd->add_flag("--insecure", o.insecure,
+                "Serve a wall whose sockets go beyond loopback without CURVE keys (docs/wall.md, security)");
   cmd->add_option("--device", o.gpu.device, "Vulkan device: index or name substring (or VOLTUNE_DEVICE)");
   cmd->add_flag("--validate", o.gpu.validation, "Enable the Vulkan validation layer (or VOLTUNE_VALIDATION=1)");
   return cmd;
@@ -49,6 +96,15 @@ int run_serve_command(const ServeCommandOptions& o) {
       return 2;
     }
     node = *found;
+  }
+  if (auto s = check_transport_security(*wall, o.insecure, o.wall); !s) {
+    std::cerr << "voltune-display serve: " << s.error().message << "\n";
+    return 2;
+  }
+  if (auto s = check_local_address(wall->nodes[node].bind); !s) {
+    std::cerr << "voltune-display serve: " << o.wall << ": nodes[" << node << "].bind: " << s.error().message
+              << "\n";
+    return 2;
   }
   try {
     const bool want_window = o.window || o.windowed;

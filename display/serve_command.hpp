@@ -16,6 +16,7 @@ struct ServeCommandOptions {
   bool window = false;    // fullscreen on the node's monitor
   bool windowed = false;  // a plain window of the tile's size (local walls)
   std::string reference_cache = "out/cache/reference";
+  bool insecure = false;  // a wall beyond loopback without CURVE keys
   GpuOptions gpu;
 };
 

@@ -33,6 +33,8 @@ int run_demo(const std::string& out_dir) {
   RunOptions run;
   run.out_dir = out_dir;
   run.quit_nodes = true;
+  run.overwrite = true;  // out/demo is the demo's to regenerate
+  run.wall_path = wall_path;
   const int rc = run_session(*wall, *script, run);
   return rc;  // ~LocalWall reaps the daemons (they got quit)
 }

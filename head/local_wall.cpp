@@ -26,6 +26,14 @@ std::string find_display_binary() {
   return "voltune-display";  // from PATH
 }
 
+std::string never_joined_hint(const std::vector<std::string>& nodes, const std::string& wall_path) {
+  std::string list;
+  for (const auto& n : nodes) list += (list.empty() ? "" : ", ") + n;
+  return "node(s) " + list + " never joined: start the wall's daemons with `scripts/launch-wall.sh " +
+         (wall_path.empty() ? std::string("WALL.json") : wall_path) +
+         " start` (see their logs under out/wall-logs/), or pass --local to start them on this machine";
+}
+
 std::string find_config(const std::string& name) {
   if (const char* env = std::getenv("VOLTUNE_CONFIG_DIR"); env != nullptr && *env != '\0') {
     return (std::filesystem::path(env) / name).string();

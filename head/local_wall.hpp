@@ -46,6 +46,10 @@ class LocalWall {
   std::vector<std::string> node_ids_;
 };
 
+// What to tell a user whose nodes never joined: "node(s) a, b never joined:
+// start them with `scripts/launch-wall.sh WALL start`, or pass --local ...".
+std::string never_joined_hint(const std::vector<std::string>& nodes, const std::string& wall_path);
+
 // A file of the project's configs/ folder: $VOLTUNE_CONFIG_DIR, else
 // configs/ of the source tree this executable was built from, else ./configs.
 std::string find_config(const std::string& name);

@@ -16,6 +16,8 @@ CLI::App* add_lock_bench_command(CLI::App& app, LockBenchOptions& o) {
   cmd->add_option("--frames", o.frames, "Frames to time")->capture_default_str()->check(CLI::Range(1u, 1000000u));
   cmd->add_flag("--change-state", o.change_state, "Publish a camera change before every frame");
   cmd->add_option("--join-timeout", o.join_timeout_s, "Seconds to wait for the nodes")->capture_default_str();
+  cmd->add_flag("--insecure", o.insecure,
+                "Run a wall whose sockets go beyond loopback without CURVE keys (docs/wall.md, security)");
   return cmd;
 }
 
@@ -25,7 +27,7 @@ int run_lock_bench(const LockBenchOptions& o) {
     std::cerr << "voltune-head bench-lock: " << wall.error().message << "\n";
     return 2;
   }
-  auto opened = WallSession::open(*wall, {});
+  auto opened = WallSession::open(*wall, {}, {o.insecure});
   if (!opened) {
     std::cerr << "voltune-head bench-lock: " << opened.error().message << "\n";
     return 1;

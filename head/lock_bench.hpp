@@ -14,6 +14,7 @@ struct LockBenchOptions {
   std::uint32_t frames = 200;
   bool change_state = false;  // a camera change before every frame, as when flying
   double join_timeout_s = 60;
+  bool insecure = false;
 };
 
 CLI::App* add_lock_bench_command(CLI::App& app, LockBenchOptions& options);

@@ -1,5 +1,6 @@
 #include "head/run_command.hpp"
 
+#include <csignal>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -13,6 +14,7 @@
 #include "common/record_store.hpp"
 #include "common/statistics.hpp"
 #include "common/volume_io.hpp"
+#include "head/local_wall.hpp"
 #include "head/wall_image.hpp"
 #include "head/wall_session.hpp"
 
@@ -23,9 +25,13 @@ CLI::App* add_run_command(CLI::App& app, RunCommandOptions& o) {
   cmd->add_option("--wall", o.wall, "Wall configuration (JSON)")->required();
   cmd->add_option("--script", o.script, "Session script (JSON, see docs/wall.md)")->required();
   cmd->add_option("--out", o.run.out_dir, "Output folder")->capture_default_str();
+  cmd->add_flag("--overwrite", o.run.overwrite, "Replace the files of an earlier run in the output folder");
   cmd->add_option("--join-timeout", o.join_timeout_s, "Seconds to wait for every node to join")
       ->capture_default_str()->check(CLI::Range(0.1, 3600.0));
+  cmd->add_flag("--local", o.run.local, "Start the wall's display daemons on this machine for the run");
   cmd->add_flag("--quit-nodes", o.run.quit_nodes, "Tell the display daemons to exit at the end");
+  cmd->add_flag("--insecure", o.run.insecure,
+                "Run a wall whose sockets go beyond loopback without CURVE keys (docs/wall.md, security)");
   return cmd;
 }
 
@@ -42,17 +48,84 @@ int run_run_command(const RunCommandOptions& o) {
   }
   RunOptions run = o.run;
   run.join_timeout = std::chrono::milliseconds(static_cast<long>(o.join_timeout_s * 1000));
+  run.wall_path = o.wall;
   return run_session(*wall, *script, run);
 }
 
 namespace {
 
+using std::chrono::milliseconds;
+
+volatile std::sig_atomic_t g_stop_signal = 0;
+void on_stop_signal(int signal) { g_stop_signal = signal; }
+
+// SIGINT and SIGTERM end the run in order (the summary says so) instead of
+// killing it mid-write; the previous handlers come back afterwards.
+class StopSignals {
+ public:
+  StopSignals() {
+    g_stop_signal = 0;
+    struct sigaction sa {};
+    sa.sa_handler = on_stop_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, &old_int_);
+    sigaction(SIGTERM, &sa, &old_term_);
+  }
+  ~StopSignals() {
+    sigaction(SIGINT, &old_int_, nullptr);
+    sigaction(SIGTERM, &old_term_, nullptr);
+  }
+  StopSignals(const StopSignals&) = delete;
+  StopSignals& operator=(const StopSignals&) = delete;
+  static int caught() { return g_stop_signal; }
+
+ private:
+  struct sigaction old_int_ {}, old_term_ {};
+};
+
+// The files a run writes into its folder.
+constexpr const char* kRunFiles[] = {"metrics.jsonl", "summary.json", "wall.png"};
+
+Status prepare_out_dir(const std::string& dir, bool overwrite) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (!fs::is_directory(dir, ec)) return make_error("--out " + dir + ": cannot create the folder");
+  std::string earlier;
+  for (const char* name : kRunFiles) {
+    if (fs::exists(fs::path(dir) / name, ec)) earlier += (earlier.empty() ? "" : ", ") + std::string(name);
+  }
+  if (earlier.empty()) return ok_status();
+  if (!overwrite) {
+    return make_error("--out " + dir + " holds an earlier run (" + earlier +
+                      "): choose another folder or pass --overwrite to replace it");
+  }
+  for (const char* name : kRunFiles) {
+    fs::remove(fs::path(dir) / name, ec);
+    if (ec) return make_error("--out " + dir + ": cannot remove " + name + ": " + ec.message());
+  }
+  return ok_status();
+}
+
+// A file volume as an absolute path: the daemons may run in another folder
+// than this head. Checked against the wall's data folders here too, so the
+// error comes before any node is asked.
+Result<std::string> volume_for_wall(const WallConfig& wall, const std::string& spec) {
+  if (is_procedural_spec(spec)) return spec;
+  std::error_code ec;
+  const std::string path = std::filesystem::absolute(spec, ec).lexically_normal().string();
+  if (auto s = check_volume_allowed(wall, path); !s) return s.error();
+  return path;
+}
+
 struct StepStats {
   std::string name;
-  std::uint32_t frames = 0;
+  std::uint32_t frames = 0;             // asked for in the script
+  std::uint32_t frames_rendered = 0;    // that went out (fewer when the run stopped)
   std::vector<double> wall_time_ms;     // per frame: slowest node's time_ms
   std::vector<double> lock_overhead_ms;
   std::vector<std::string> lost;
+  std::vector<std::string> failed;      // "node (frame N): why"
   std::vector<MetricRecord> records;
 };
 
@@ -77,18 +150,62 @@ nlohmann::json quality_json(const std::vector<MetricRecord>& records) {
           {"mssim_method", "area-weighted tiles"}};
 }
 
+// request_frame + poll_frame that gives up when a stop signal arrives.
+std::optional<FrameOutcome> run_frame_unless_stopped(WallSession& session, protocol::ImageRequest want,
+                                                     std::uint32_t preview_width) {
+  session.request_frame(want, preview_width);
+  while (StopSignals::caught() == 0) {
+    if (auto out = session.poll_frame(milliseconds(100))) return out;
+  }
+  return std::nullopt;
+}
+
+// Writes next to the final name and renames: a reader never sees half a summary.
+void write_summary(const std::string& dir, const nlohmann::json& summary) {
+  const std::string path = dir + "/summary.json";
+  std::ofstream(path + ".tmp") << summary.dump(2) << "\n";
+  std::error_code ec;
+  std::filesystem::rename(path + ".tmp", path, ec);
+}
+
+// The assembled wall of the last frame, at the script's wall_image width;
+// a wall too large to hold at full size is assembled scaled, tile by tile.
+void write_wall_png(const WallImage& assembled, const SessionScript& script, const std::string& dir,
+                    std::vector<std::string>& events) {
+  if (assembled.tiles_added() == 0) return;
+  ImageRGBA8 image = assembled.image();
+  if (script.wall_image_width && *script.wall_image_width != image.width) {
+    const auto h = std::max<std::uint32_t>(
+        1, static_cast<std::uint32_t>(std::lround(double(image.height) * *script.wall_image_width / image.width)));
+    image = resized(image, *script.wall_image_width, h);
+  }
+  if (auto s = write_png(dir + "/wall.png", image); !s) events.push_back(s.error().message);
+}
+
+std::vector<std::string> not_live(const WallSession& session) {
+  std::vector<std::string> ids;
+  for (const auto& n : session.nodes()) {
+    if (!n.live) ids.push_back(n.id);
+  }
+  return ids;
+}
+
 }  // namespace
 
-int run_session(const WallConfig& wall, const SessionScript& script, const RunOptions& options) {
-  std::error_code ec;
-  std::filesystem::create_directories(options.out_dir, ec);
-  const std::string jsonl = options.out_dir + "/metrics.jsonl";
-  std::filesystem::remove(jsonl, ec);
-  auto writer = RecordWriter::open(jsonl);
-  if (!writer) {
-    std::cerr << "voltune-head run: " << writer.error().message << "\n";
+int run_session(const WallConfig& wall, const SessionScript& script_in, const RunOptions& options) {
+  StopSignals signals;
+  SessionScript script = script_in;
+  const std::string where = options.wall_path.empty() ? "wall '" + wall.name + "'" : options.wall_path;
+  if (auto s = check_transport_security(wall, options.insecure, where); !s) {
+    std::cerr << "voltune-head run: " << s.error().message << "\n";
     return 2;
   }
+  auto spec = volume_for_wall(wall, script.volume);
+  if (!spec) {
+    std::cerr << "voltune-head run: " << spec.error().message << "\n";
+    return 2;
+  }
+  script.volume = *spec;
   auto volume = load_volume(script.volume);
   if (!volume) {
     std::cerr << "voltune-head run: " << volume.error().message << "\n";
@@ -96,6 +213,29 @@ int run_session(const WallConfig& wall, const SessionScript& script, const RunOp
   }
   const Box box = centred_box(volume->extent());
   volume = Volume{};  // only its box was needed
+  if (auto s = prepare_out_dir(options.out_dir, options.overwrite); !s) {
+    std::cerr << "voltune-head run: " << s.error().message << "\n";
+    return 2;
+  }
+  auto writer = RecordWriter::open(options.out_dir + "/metrics.jsonl");
+  if (!writer) {
+    std::cerr << "voltune-head run: " << writer.error().message << "\n";
+    return 2;
+  }
+  std::unique_ptr<LocalWall> local;
+  if (options.local) {
+    LocalWallOptions lo;
+    lo.log_dir = options.out_dir + "/logs";
+    if (options.insecure) lo.extra_args.push_back("--insecure");
+    auto started = LocalWall::start(options.wall_path, wall, lo);
+    if (!started) {
+      std::cerr << "voltune-head run: " << started.error().message << "\n";
+      return 1;
+    }
+    local = std::move(started).value();
+    std::fprintf(stderr, "[voltune-head] started %zu display daemons here (logs in %s)\n", wall.nodes.size(),
+                 lo.log_dir.c_str());
+  }
 
   StepStats* current = nullptr;
   std::vector<std::string> events;
@@ -112,11 +252,13 @@ int run_session(const WallConfig& wall, const SessionScript& script, const RunOp
       if (auto s = assembled.add(wall, image); !s) events.push_back(image.node + ": " + s.error().message);
     }
   };
+  std::size_t events_logged = 0;
   sinks.log = [&](const std::string& node, const std::string& event) {
     std::fprintf(stderr, "[voltune-head] %s: %s\n", node.c_str(), event.c_str());
-    events.push_back(node + ": " + event);
+    // The summary keeps the first thousand; stderr has them all.
+    if (++events_logged <= 1000) events.push_back(node + ": " + event);
   };
-  auto opened = WallSession::open(wall, sinks);
+  auto opened = WallSession::open(wall, sinks, {options.insecure});
   if (!opened) {
     std::cerr << "voltune-head run: " << opened.error().message << "\n";
     return 1;
@@ -131,10 +273,11 @@ int run_session(const WallConfig& wall, const SessionScript& script, const RunOp
   state.reference_params = script.reference_params;
   session.set_state(state);
   const bool all_joined = session.wait_for_nodes(options.join_timeout);
+  const std::vector<std::string> never_joined = not_live(session);
   if (!all_joined) {
-    for (const auto& n : session.nodes()) {
-      if (!n.live) events.push_back(n.id + ": did not join within the join timeout");
-    }
+    const std::string hint = never_joined_hint(never_joined, options.wall_path);
+    std::fprintf(stderr, "voltune-head run: %s\n", hint.c_str());
+    events.push_back(hint);
   }
 
   std::vector<StepStats> steps;
@@ -145,19 +288,20 @@ int run_session(const WallConfig& wall, const SessionScript& script, const RunOp
   bool step_failed = false;
   RenderParams params = script.params;
   std::vector<OrbitSpec> path = {script.camera};
-  for (std::size_t i = 0; i < script.steps.size(); ++i) {
+  // No node at all: nothing to run (the summary says which never joined).
+  for (std::size_t i = 0; session.live_nodes() > 0 && i < script.steps.size() && !step_failed; ++i) {
     const SessionStep& step = script.steps[i];
-    steps.push_back({step.name, step.frames, {}, {}, {}, {}});
+    steps.push_back({step.name, step.frames, 0, {}, {}, {}, {}, {}});
     current = &steps.back();
     auto p = apply_params(params, step.params_override, "steps[" + std::to_string(i) + "].params");
-    if (!p) {
+    if (!p) {  // load_session_script checked every step already
       events.push_back(p.error().message);
       step_failed = true;
       break;
     }
     params = *p;
     if (step.camera_given) path = step.camera_path;
-    for (std::uint32_t f = 0; f < step.frames; ++f) {
+    for (std::uint32_t f = 0; f < step.frames && StopSignals::caught() == 0; ++f) {
       const double t = step.frames > 1 ? static_cast<double>(f) / (step.frames - 1) : 0.0;
       protocol::State next = session.state();
       next.camera = camera_at(interpolate(path, t), box);
@@ -168,54 +312,66 @@ int run_session(const WallConfig& wall, const SessionScript& script, const RunOp
       if (last) image_frame = session.next_frame_id();
       const auto want = last ? protocol::ImageRequest::Full
                              : script.preview_width > 0 ? protocol::ImageRequest::Preview : protocol::ImageRequest::None;
-      const FrameOutcome out = session.run_frame(want, script.preview_width > 0 ? script.preview_width : 256);
-      current->lock_overhead_ms.push_back(out.lock_overhead_ms);
-      current->wall_time_ms.push_back(out.slowest_node_ms);
-      for (const auto& id : out.lost) current->lost.push_back(id + " (frame " + std::to_string(out.frame_id) + ")");
+      const auto out = run_frame_unless_stopped(session, want, script.preview_width > 0 ? script.preview_width : 256);
+      if (!out) break;
+      ++current->frames_rendered;
+      current->lock_overhead_ms.push_back(out->lock_overhead_ms);
+      current->wall_time_ms.push_back(out->slowest_node_ms);
+      for (const auto& id : out->lost) current->lost.push_back(id + " (frame " + std::to_string(out->frame_id) + ")");
+      for (const auto& [id, why] : out->failed) {
+        current->failed.push_back(id + " (frame " + std::to_string(out->frame_id) + "): " + why);
+        std::fprintf(stderr, "voltune-head run: step '%s': node %s cannot render frame %llu: %s\n", step.name.c_str(),
+                     id.c_str(), static_cast<unsigned long long>(out->frame_id), why.c_str());
+      }
+      if (!out->failed.empty()) {
+        step_failed = true;  // the wall's picture is incomplete: the rest would measure nothing true
+        break;
+      }
     }
-    std::fprintf(stderr, "[voltune-head] step %zu/%zu '%s': %u frames\n", i + 1, script.steps.size(),
-                 step.name.c_str(), step.frames);
+    std::fprintf(stderr, "[voltune-head] step %zu/%zu '%s': %u of %u frames\n", i + 1, script.steps.size(),
+                 step.name.c_str(), current->frames_rendered, step.frames);
+    if (StopSignals::caught() != 0) break;
   }
+  const int stop_signal = StopSignals::caught();
   const std::uint64_t last_frame = session.next_frame_id() - 1;
-  const auto missing = session.drain_records(last_frame, std::chrono::milliseconds(15'000));
-  session.pump(std::chrono::milliseconds(200));  // the last tile images
+  const auto missing = session.drain_records(last_frame, milliseconds(stop_signal != 0 ? 2'000 : 15'000));
+  session.pump(milliseconds(200));  // the last tile images
   current = nullptr;
-  if (options.quit_nodes) session.command(protocol::CommandKind::Quit);
+  if (options.quit_nodes || options.local) session.command(protocol::CommandKind::Quit);
 
-  // Wall image of the last frame.
-  bool wall_complete = assembled.complete();
-  if (assembled.tiles_added() > 0) {
-    ImageRGBA8 image = assembled.image();
-    if (script.wall_image_width && *script.wall_image_width != image.width) {
-      const auto h = std::max<std::uint32_t>(
-          1, static_cast<std::uint32_t>(std::lround(double(image.height) * *script.wall_image_width / image.width)));
-      image = resized(image, *script.wall_image_width, h);
-    }
-    if (auto s = write_png(options.out_dir + "/wall.png", image); !s) events.push_back(s.error().message);
-  }
+  const bool wall_complete = assembled.complete();
+  write_wall_png(assembled, script, options.out_dir, events);
 
   // Summary.
   nlohmann::json summary;
   summary["wall"] = wall.name;
   summary["session"] = session.session_id();
+  summary["volume"] = script.volume;
   summary["frames"] = last_frame;
+  summary["frames_in_script"] = total_frames;
+  summary["interrupted"] = stop_signal != 0 ? nlohmann::json(stop_signal == SIGINT ? "SIGINT" : "SIGTERM") : nullptr;
   summary["all_nodes_joined"] = all_joined;
-  summary["records_missing"] = missing.size();
+  summary["never_joined"] = never_joined;
+  const std::uint64_t records_missing = missing.size() + session.records_expired();
+  summary["records_missing"] = records_missing;
   summary["record_write_failures"] = write_failures;
   summary["wall_image_complete"] = wall_complete;
   std::vector<double> all_overhead;
-  bool any_lost = false;
+  bool any_lost = false, any_failed = false;
   for (const auto& st : steps) {
     all_overhead.insert(all_overhead.end(), st.lock_overhead_ms.begin(), st.lock_overhead_ms.end());
     any_lost = any_lost || !st.lost.empty();
+    any_failed = any_failed || !st.failed.empty();
     summary["steps"].push_back({{"name", st.name},
                                 {"frames", st.frames},
+                                {"frames_rendered", st.frames_rendered},
                                 {"wall_time_ms_median", median(st.wall_time_ms)},
                                 {"lock_overhead_ms_median", median(st.lock_overhead_ms)},
                                 {"lock_overhead_ms_p99", percentile(st.lock_overhead_ms, 99.0)},
                                 {"records", st.records.size()},
                                 {"quality", quality_json(st.records)},
-                                {"lost", st.lost}});
+                                {"lost", st.lost},
+                                {"failed", st.failed}});
   }
   summary["lock_overhead_ms"] = {{"median", median(all_overhead)}, {"p99", percentile(all_overhead, 99.0)}};
   for (const auto& n : session.nodes()) {
@@ -225,23 +381,37 @@ int run_session(const WallConfig& wall, const SessionScript& script, const RunOp
                                 {"times_lost", n.times_lost},
                                 {"rejoined", n.rejoined},
                                 {"last_frame_done", n.last_frame_done},
+                                {"frames_failed", n.frames_failed},
                                 {"last_error", n.last_error},
                                 {"rejected", n.rejected.to_json()}});
     any_lost = any_lost || n.times_lost > 0;
   }
+  summary["unattributed_rejections"] = session.unattributed_rejections().to_json();
   summary["events"] = events;
-  std::ofstream(options.out_dir + "/summary.json") << summary.dump(2) << "\n";
+  write_summary(options.out_dir, summary);
 
   std::printf("voltune-head: %s, %llu frames on %zu nodes -> %s/{metrics.jsonl,wall.png,summary.json}\n",
               wall.name.c_str(), static_cast<unsigned long long>(last_frame), wall.nodes.size(),
               options.out_dir.c_str());
-  std::printf("| step | frames | wall time_ms (median) | lock overhead ms (median / p99) | lost |\n|---|---|---|---|---|\n");
+  std::printf("| step | frames | wall time_ms (median) | lock overhead ms (median / p99) | lost | failed |\n"
+              "|---|---|---|---|---|---|\n");
   for (const auto& st : steps) {
-    std::printf("| %s | %u | %.2f | %.2f / %.2f | %zu |\n", st.name.c_str(), st.frames, median(st.wall_time_ms),
-                median(st.lock_overhead_ms), percentile(st.lock_overhead_ms, 99.0), st.lost.size());
+    std::printf("| %s | %u | %.2f | %.2f / %.2f | %zu | %zu |\n", st.name.c_str(), st.frames_rendered,
+                median(st.wall_time_ms), median(st.lock_overhead_ms), percentile(st.lock_overhead_ms, 99.0),
+                st.lost.size(), st.failed.size());
   }
-  std::printf("records missing: %zu; nodes lost: %s\n", missing.size(), any_lost ? "yes" : "no");
-  const bool ok = all_joined && !any_lost && !step_failed && missing.empty() && write_failures == 0 && wall_complete;
+  std::string nj;
+  for (const auto& id : never_joined) nj += (nj.empty() ? "" : ", ") + id;
+  std::printf("records missing: %llu; nodes lost: %s; never joined: %s; frames failed: %s\n",
+              static_cast<unsigned long long>(records_missing), any_lost ? "yes" : "no",
+              nj.empty() ? "none" : nj.c_str(), any_failed ? "yes" : "no");
+  if (stop_signal != 0) {
+    std::printf("stopped by %s after %llu of %llu frames\n", stop_signal == SIGINT ? "SIGINT" : "SIGTERM",
+                static_cast<unsigned long long>(last_frame), static_cast<unsigned long long>(total_frames));
+    return 128 + stop_signal;
+  }
+  const bool ok = all_joined && !any_lost && !step_failed && records_missing == 0 && write_failures == 0 &&
+                  wall_complete && last_frame == total_frames;
   return ok ? 0 : 1;
 }
 

@@ -35,6 +35,8 @@ CLI::App* add_sweep_command(CLI::App& app, SweepCommandOptions& o) {
   cmd->add_option("--metric", o.metric, "Quality for --budget-ms: mssim or psnr")->capture_default_str();
   cmd->add_flag("--local", o.local, "Start the wall's display daemons on this machine (and stop them at the end)");
   cmd->add_flag("--quit-nodes", o.quit_nodes, "Tell the display daemons to exit at the end");
+  cmd->add_flag("--insecure", o.insecure,
+                "Run a wall whose sockets go beyond loopback without CURVE keys (docs/wall.md, security)");
   cmd->add_flag("--no-plots", o.no_plots, "Do not run scripts/plot_sweep.py");
   cmd->add_option("--join-timeout", o.join_timeout_s, "Seconds to wait for every node to join")
       ->capture_default_str()
@@ -177,6 +179,7 @@ int run_sweep_command(const SweepCommandOptions& o) {
     ro.reference_cache = o.local ? o.out_dir + "/reference-cache" : "";
     ro.join_timeout_s = o.join_timeout_s;
     ro.quit_nodes = o.quit_nodes;
+    ro.insecure = o.insecure;
     WallScene scene{plan->config.volume, plan->config.transfer_function, plan->config.reference_params, {},
                     plan->cameras};
     for (const auto& v : plan->config.views) scene.view_names.push_back(v.name);

@@ -28,6 +28,7 @@ struct SweepCommandOptions {
   std::string metric = "mssim";
   bool local = false;
   bool quit_nodes = false;
+  bool insecure = false;
   bool no_plots = false;
   double join_timeout_s = 120.0;
 };

@@ -19,6 +19,7 @@ Result<std::unique_ptr<WallRun>> WallRun::start(const WallConfig& wall, const Wa
     LocalWallOptions lo;
     lo.log_dir = options.log_dir;
     if (!options.reference_cache.empty()) lo.extra_args = {"--reference-cache", options.reference_cache};
+    if (options.insecure) lo.extra_args.push_back("--insecure");
     auto daemons = LocalWall::start(options.wall_path, wall, lo);
     if (!daemons) return daemons.error();
     run->local_ = std::move(daemons).value();
@@ -32,18 +33,19 @@ Result<std::unique_ptr<WallRun>> WallRun::start(const WallConfig& wall, const Wa
     if (self->measurer_) self->measurer_->on_record(r);
   };
   sinks.log = [self](const std::string& node, const std::string& event) { self->log_(node + ": " + event); };
-  auto session = WallSession::open(wall, sinks);
+  auto session = WallSession::open(wall, sinks, {options.insecure});
   if (!session) return session.error();
   run->session_ = std::move(session).value();
   run->measurer_ = std::make_unique<WallMeasurer>(*run->session_, std::move(scene));
   // No state yet: the first measurement publishes the scene, so the frame
   // that waits for the volume to load gets the session's long loading limit.
   if (!run->session_->wait_for_nodes(std::chrono::milliseconds(static_cast<long>(options.join_timeout_s * 1000)))) {
-    std::string missing;
+    std::vector<std::string> missing;
     for (const auto& n : run->session_->nodes()) {
-      if (!n.live) missing += (missing.empty() ? "" : ", ") + n.id;
+      if (!n.live) missing.push_back(n.id);
     }
-    return make_error("node(s) " + missing + " did not join within " + std::to_string(options.join_timeout_s) + " s");
+    return make_error("within " + std::to_string(options.join_timeout_s) + " s, " +
+                      never_joined_hint(missing, options.wall_path));
   }
   return run;
 }

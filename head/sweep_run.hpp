@@ -22,6 +22,7 @@ struct WallRunOptions {
   std::string reference_cache;  // of the local daemons ("" = their default)
   double join_timeout_s = 120.0;
   bool quit_nodes = false;      // tell remote daemons to exit at the end
+  bool insecure = false;        // a wall beyond loopback without CURVE keys
 };
 
 class WallRun {

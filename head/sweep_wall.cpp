@@ -44,6 +44,12 @@ Result<std::vector<FrameSample>> WallMeasurer::measure(std::size_t view, const R
   for (std::uint32_t i = 0; i < frames; ++i) {
     const FrameOutcome out = session_.run_frame(protocol::ImageRequest::None);
     ++frames_rendered_;
+    if (!out.failed.empty()) {
+      first_wanted_ = 0;
+      std::string why;
+      for (const auto& [node, message] : out.failed) why += (why.empty() ? "" : "; ") + node + ": " + message;
+      return make_error("frame " + std::to_string(out.frame_id) + " (" + where + ") could not be rendered: " + why);
+    }
     if (!out.lost.empty()) {
       first_wanted_ = 0;
       return make_error("node(s) " + join(out.lost) + " lost during frame " + std::to_string(out.frame_id) + " (" +

@@ -40,6 +40,8 @@ CLI::App* add_tune_command(CLI::App& app, TuneCommandOptions& o) {
                   "Measure from this sweep folder's metrics.jsonl instead of the wall (the same search, offline)");
   cmd->add_flag("--local", o.local, "Start the wall's display daemons on this machine (and stop them at the end)");
   cmd->add_flag("--quit-nodes", o.quit_nodes, "Tell the display daemons to exit at the end");
+  cmd->add_flag("--insecure", o.insecure,
+                "Run a wall whose sockets go beyond loopback without CURVE keys (docs/wall.md, security)");
   cmd->add_option("--join-timeout", o.join_timeout_s, "Seconds to wait for every node to join")
       ->capture_default_str()
       ->check(CLI::Range(0.1, 3600.0));
@@ -149,6 +151,7 @@ int run_tune_command(const TuneCommandOptions& o) {
     ro.reference_cache = o.local ? o.out_dir + "/reference-cache" : "";
     ro.join_timeout_s = o.join_timeout_s;
     ro.quit_nodes = o.quit_nodes;
+    ro.insecure = o.insecure;
     auto run = sweep::WallRun::start(*wall, ro, jsonl, scene,
                                      [&bar](const std::string& line) { bar.message("[voltune-head] " + line); });
     if (!run) {

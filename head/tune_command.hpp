@@ -31,6 +31,7 @@ struct TuneCommandOptions {
   std::string replay;  // a sweep folder: measure from its records instead of the wall
   bool local = false;
   bool quit_nodes = false;
+  bool insecure = false;
   double join_timeout_s = 120.0;
 };
 

@@ -1,8 +1,14 @@
 #pragma once
-// The head's side of the wall: binds the event (PUB) and record (PULL)
+// The head's side of the wall: binds the event (PUB) and record (ROUTER)
 // sockets, owns the one true state, runs the frame lock (frame N+1 only when
-// every live node reported frame N done), keeps each node's liveness and
-// rejected-message counts, and hands every record to a sink. Protocol in
+// every live node reported frame N done or failed), keeps each node's
+// liveness and rejected-message counts, and hands every record to a sink.
+//
+// What it takes from the wire it checks against what it asked: a node's name
+// belongs to the connection that claimed it (and, with CURVE, to its key);
+// frame_done, frame_failed, records and tile images are accepted only for
+// frames this session asked of that node, once each, and a record only when
+// it describes the scene and tile that frame was asked with. Protocol in
 // docs/protocol.md.
 #include <chrono>
 #include <cstdint>
@@ -12,6 +18,7 @@
 #include <optional>
 #include <set>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <zmq.hpp>
@@ -33,20 +40,28 @@ struct NodeState {
   bool mismatched = false;  // speaks another protocol version
   std::uint64_t times_lost = 0;
   std::uint64_t rejoined = 0;
-  std::chrono::steady_clock::time_point last_seen{};
+  std::chrono::steady_clock::time_point last_seen{};     // last message accepted from it
   std::chrono::steady_clock::time_point last_welcome{};  // rate limit for welcomes
   std::chrono::steady_clock::time_point last_resend{};   // rate limit for frame re-requests
-  std::uint64_t heartbeat_frame = 0;                     // last_frame_id of its latest heartbeat
+  // ZeroMQ routing id of the connection that holds this node's name ("":
+  // none yet). Another connection may claim it only once this one is silent.
+  std::string connection;
+  std::uint64_t heartbeat_frame = 0;  // last_frame_id of its latest heartbeat
+  std::uint64_t last_frame_asked = 0;
   std::uint64_t last_frame_done = 0;
+  std::uint64_t frames_failed = 0;
   std::string device;
-  std::string last_error;   // from the node's error reports
-  protocol::NodeStatus rejected;  // its malformed / oversized / unknown / mismatched messages
+  std::string last_error;    // from the node's error reports and frame failures
+  protocol::NodeStatus rejected;  // messages refused, by kind
 };
 
 struct FrameOutcome {
   std::uint64_t frame_id = 0;
   std::vector<std::string> done;   // nodes that reported the frame done
   std::vector<std::string> lost;   // nodes declared lost while waiting
+  // Nodes that could not render it (frame_failed, or no answer within
+  // timeouts.frame_ms), with their reason.
+  std::vector<std::pair<std::string, std::string>> failed;
   double lock_ms = 0.0;            // frame published until the last frame_done arrived
   double slowest_node_ms = 0.0;    // largest frame_ms among the done nodes: the wall's frame time
   double lock_overhead_ms = 0.0;   // lock_ms - slowest_node_ms: the round trip without rendering
@@ -59,15 +74,22 @@ struct SessionSinks {
   std::function<void(const std::string& node, const std::string& event)> log;  // lost, rejoined, errors
 };
 
+struct SessionOptions {
+  // Run a wall that goes beyond loopback without CURVE keys (--insecure).
+  bool insecure = false;
+};
+
 class WallSession {
  public:
-  // Binds both sockets; fails with the endpoint when a port is taken.
-  static Result<std::unique_ptr<WallSession>> open(const WallConfig& wall, SessionSinks sinks);
+  // Binds both sockets; fails with the endpoint when a port is taken, and
+  // refuses a wall beyond loopback without CURVE keys unless insecure.
+  static Result<std::unique_ptr<WallSession>> open(const WallConfig& wall, SessionSinks sinks,
+                                                   SessionOptions options = {});
   ~WallSession();
 
-  // Publishes a new state (state_seq + 1) to every node.
+  // Publishes a new state (state_seq + 1, this session's id) to every node.
   void set_state(protocol::State state);
-  const protocol::State& state() const { return state_; }
+  const protocol::State& state() const { return *state_; }
 
   // Waits until every configured node is live, or `timeout`; false on timeout
   // (the missing nodes are then not live and the wall goes on without them).
@@ -76,9 +98,10 @@ class WallSession {
   // The frame lock without blocking (for the GUI): request_frame publishes
   // frame N (only when no frame is pending); poll_frame receives for up to
   // `timeout` and returns the outcome once every live node reported frame N
-  // done. A node silent for timeouts.node_lost_ms is declared lost and no
-  // longer waited for (after a state change that loads a volume the limit is
-  // 120 s: loading is slow).
+  // done or failed. A node silent for timeouts.node_lost_ms is declared lost
+  // and no longer waited for (after a state change that loads a volume the
+  // limit is 120 s: loading is slow); a node that answers neither way within
+  // timeouts.frame_ms has failed the frame.
   std::uint64_t request_frame(protocol::ImageRequest want_image = protocol::ImageRequest::None,
                               std::uint32_t preview_width = 256);
   std::optional<FrameOutcome> poll_frame(std::chrono::milliseconds timeout);
@@ -89,8 +112,9 @@ class WallSession {
   void command(protocol::CommandKind command, const std::string& topic = "all");
   // Keeps receiving for `duration` (records that follow frame_done, images).
   void pump(std::chrono::milliseconds duration);
-  // Receives until every live node's record for `frame_id` and earlier
-  // arrived, or `timeout`; returns the (node, frame) pairs still missing.
+  // Receives until every record of a frame up to `up_to_frame` that a node
+  // reported done has arrived, or `timeout`; returns the (node, frame) pairs
+  // still missing (see also records_expired()).
   std::vector<std::pair<std::string, std::uint64_t>> drain_records(std::uint64_t up_to_frame,
                                                                     std::chrono::milliseconds timeout);
 
@@ -99,25 +123,56 @@ class WallSession {
   std::uint64_t refused_connections() const { return zap_ ? zap_->refused() : 0; }
   // Rejected messages that named no node of this wall.
   const protocol::NodeStatus& unattributed_rejections() const { return unattributed_; }
+  // Records of frames reported done that never came and were given up on
+  // (kept for kFrameWindow frames): they count as missing.
+  std::uint64_t records_expired() const { return records_expired_; }
+  std::uint64_t records_accepted() const { return records_accepted_; }
   std::size_t live_nodes() const;
   std::uint64_t next_frame_id() const { return next_frame_; }
   const std::string& session_id() const { return session_id_; }
   const WallConfig& wall() const { return wall_; }
-  // Records received per node and frame (for loss accounting).
-  bool has_record(const std::string& node, std::uint64_t frame_id) const;
+
+  // How many frames back the head still takes frame_done, records and images.
+  static constexpr std::uint64_t kFrameWindow = 1024;
 
  private:
+  // What one frame asked of whom, and what came back.
+  struct AskedFrame {
+    std::shared_ptr<const protocol::State> state;
+    protocol::ImageRequest want_image = protocol::ImageRequest::None;
+    std::uint32_t preview_width = 256;
+    std::set<std::string> asked, done, failed, recorded, imaged;
+    bool complete() const;
+  };
+
   WallSession(const WallConfig& wall, SessionSinks sinks);
   void publish(const std::string& topic, protocol::AnyMessage body);
   // Receives and handles what arrives within `timeout`; returns after the first batch.
   void poll(std::chrono::milliseconds timeout);
-  void handle(const protocol::Message& message);
+  void receive_one(std::vector<zmq::message_t>& parts);
+  void handle(const std::string& connection, const protocol::Message& message);
+  // Whether `connection` may speak for `node` (claiming the name when the
+  // message is a hello or heartbeat and no live connection holds it).
+  bool accept_connection(NodeState& node, const std::string& connection, bool may_claim, std::string_view type);
+  // The frame a frame_done, frame_failed, record or tile image refers to,
+  // when this session asked it of `node`; otherwise counts the refusal.
+  AskedFrame* asked_of(NodeState& node, const std::string& head_session, std::uint64_t frame_id,
+                       std::string_view type);
+  void on_heartbeat(NodeState& node, const protocol::Heartbeat& m);
+  void on_frame_done(NodeState& node, const protocol::FrameDone& m);
+  void on_frame_failed(NodeState& node, const protocol::FrameFailed& m);
+  void on_record(NodeState& node, const protocol::Record& m);
+  void on_tile_image(NodeState& node, const protocol::TileImage& m);
+  void fail_node_frame(NodeState& node, std::uint64_t frame_id, const std::string& why);
+  void refuse(NodeState* node, bool foreign, const std::string& why);
   void welcome(NodeState& node);
   void check_liveness(std::chrono::milliseconds silence_limit);
+  void check_frame_timeouts();
   bool speaks_for_itself(const zmq::message_t& msg, const protocol::Message& parsed);
-  void resend_frame_if_missed(std::uint64_t frame_id, std::chrono::steady_clock::time_point published,
-                              protocol::ImageRequest want_image, std::uint32_t preview_width);
+  void resend_frame_if_missed();
+  void forget_old_frames();
   NodeState* find(const std::string& id);
+  std::size_t index_of(const NodeState& node) const;
   void log(const std::string& node, const std::string& event);
 
   WallConfig wall_;
@@ -131,24 +186,19 @@ class WallSession {
   std::map<std::string, std::uint64_t> topic_seq_;
   std::vector<NodeState> nodes_;
   protocol::NodeStatus unattributed_;  // rejected messages with no readable node
-  protocol::State state_;
+  std::shared_ptr<const protocol::State> state_;  // shared with the frames asked with it
   bool state_loads_volume_ = false;  // the last state change may make nodes busy loading
   std::string last_volume_;
   std::uint64_t next_frame_ = 1;
-  std::uint64_t current_frame_ = 0;
-  std::map<std::string, std::uint64_t> done_for_frame_;  // node -> newest frame_done frame id
-  std::set<std::pair<std::string, std::uint64_t>> done_frames_;  // every (node, frame) reported done
-  std::map<std::string, std::vector<bool>> received_;    // node -> record received[frame_id]
-  std::map<std::string, double> frame_ms_;               // node -> frame_ms of current frame
+  std::map<std::uint64_t, AskedFrame> asked_;  // frames of the last kFrameWindow still expecting answers
+  std::map<std::string, double> frame_ms_;     // node -> frame_ms of the pending frame
+  std::uint64_t records_expired_ = 0, records_accepted_ = 0;
   std::chrono::steady_clock::time_point last_state_broadcast_{};
 
   struct PendingFrame {
     FrameOutcome outcome;
-    protocol::ImageRequest want_image = protocol::ImageRequest::None;
-    std::uint32_t preview_width = 256;
     std::chrono::milliseconds silence_limit{0};
     std::chrono::steady_clock::time_point published{}, last_done{};
-    std::vector<std::string> waiting_for;  // live when requested
   };
   std::optional<PendingFrame> pending_;
 };

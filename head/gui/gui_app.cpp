@@ -435,7 +435,7 @@ void GuiApp::print_summary(const nlohmann::json& stats) const {
 
 int GuiApp::run(Window& window, GuiRenderer& renderer, const protocol::State& initial) {
   const auto [fb0w, fb0h] = window.framebuffer_size();
-  auto link = WallLink::open(wall_, initial, model_, std::max(1u, fb0w * 2 / 3));
+  auto link = WallLink::open(wall_, initial, model_, std::max(1u, fb0w * 2 / 3), o_.insecure);
   if (!link) {
     std::cerr << "voltune-head gui: " << link.error().message << "\n";
     return 1;

@@ -5,6 +5,7 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <iostream>
 #include <string>
 #include <vector>
@@ -82,6 +83,8 @@ CLI::App* add_gui_command(CLI::App& app, GuiOptions& o) {
   cmd->add_option("--max-fps", o.max_fps, "GUI frame rate cap (0: none)")->capture_default_str()->check(CLI::Range(0.0, 1000.0));
   cmd->add_flag("--no-vsync", o.no_vsync, "Present without waiting for the display (mailbox / immediate)");
   cmd->add_flag("--quit-nodes", o.quit_nodes, "Tell the display daemons to exit when the window closes");
+  cmd->add_flag("--insecure", o.insecure,
+                "Run a wall whose sockets go beyond loopback without CURVE keys (the window says so)");
   cmd->add_option("--stats", o.stats, "Write the GUI's timing figures (JSON) here at exit");
   cmd->add_option("--device", o.device, "Vulkan device: index or name substring (or VOLTUNE_DEVICE)");
   cmd->add_flag("--validate", o.validate, "Enable the Vulkan validation layer (or VOLTUNE_VALIDATION=1)");
@@ -103,12 +106,25 @@ int run_gui_command(const GuiOptions& o) {
     std::cerr << "voltune-head gui: " << wall.error().message << "\n";
     return 2;
   }
+  if (auto s = check_transport_security(*wall, o.insecure, wall_path); !s) {
+    std::cerr << "voltune-head gui: " << s.error().message << "\n";
+    return 2;
+  }
   auto size = parse_size(o.size);
   if (!size) {
     std::cerr << "voltune-head gui: " << size.error().message << "\n";
     return 2;
   }
-  const std::string volume_spec = o.volume.empty() ? kDefaultVolume : o.volume;
+  std::string volume_spec = o.volume.empty() ? kDefaultVolume : o.volume;
+  if (!is_procedural_spec(volume_spec)) {
+    // The daemons may run in another folder: they get the absolute path.
+    std::error_code ec;
+    volume_spec = std::filesystem::absolute(volume_spec, ec).lexically_normal().string();
+  }
+  if (auto s = check_volume_allowed(*wall, volume_spec); !s) {
+    std::cerr << "voltune-head gui: --volume: " << s.error().message << "\n";
+    return 2;
+  }
   const std::string tf_name = o.tf.empty() ? default_preset_for(volume_spec) : o.tf;
   auto tf = load_transfer_function(tf_name);
   if (!tf) {
@@ -178,6 +194,7 @@ int run_gui_command(const GuiOptions& o) {
       LocalWallOptions lw;
       lw.log_dir = o.out_dir + "/logs";
       if (o.validate || std::getenv("VOLTUNE_VALIDATION") != nullptr) lw.extra_args.push_back("--validate");
+      if (o.insecure) lw.extra_args.push_back("--insecure");
       auto started = LocalWall::start(wall_path, *wall, lw);
       if (!started) {
         std::cerr << "voltune-head gui: " << started.error().message << "\n";

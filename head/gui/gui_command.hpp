@@ -32,6 +32,7 @@ struct GuiOptions {
   bool validate = false;
   std::optional<std::string> device;
   bool quit_nodes = false;         // tell the daemons to exit when the window closes (always with --demo)
+  bool insecure = false;           // a wall beyond loopback without CURVE keys (shown in the window)
   std::string stats;               // write the timing figures as JSON here
 };
 

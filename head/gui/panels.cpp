@@ -137,6 +137,14 @@ std::optional<CameraPose> bookmark_panel(Bookmarks& bookmarks, BookmarkPanelStat
 }
 
 void node_panel(const WallLink& link) {
+  // How far the wall's messages can be trusted (docs/wall.md, security).
+  if (link.wall().head.curve) {
+    ImGui::TextColored(ImVec4(0.5f, 0.9f, 0.5f, 1.0f), "CURVE: nodes authenticated, traffic encrypted");
+  } else if (runs_insecure(link.wall())) {
+    ImGui::TextColored(ImVec4(1.0f, 0.35f, 0.35f, 1.0f), "INSECURE: beyond loopback without CURVE keys (--insecure)");
+  } else {
+    ImGui::TextDisabled("loopback only, no CURVE keys");
+  }
   const ImGuiTableFlags flags = ImGuiTableFlags_Borders | ImGuiTableFlags_RowBg | ImGuiTableFlags_SizingFixedFit;
   if (ImGui::BeginTable("nodes", 5, flags)) {
     ImGui::TableSetupColumn("node");

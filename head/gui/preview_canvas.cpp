@@ -48,7 +48,7 @@ Status PreviewCanvas::add(const protocol::TileImage& tile) {
   if (node == wall_->nodes.size()) return make_error("tile image from unknown node '" + tile.node + "'");
   ImageRGBA8 decoded;
   if (tile.encoding == protocol::ImageEncoding::PngBase64) {
-    auto png = decode_png(tile.data, "tile image of " + tile.node);
+    auto png = decode_png(tile.data, "tile image of " + tile.node, std::uint64_t{tile.width} * tile.height);
     if (!png) return png.error();
     decoded = std::move(png).value();
   } else {

@@ -41,14 +41,14 @@ WallLink::WallLink(const WallConfig& wall, pcp::PcpModel& model, std::uint32_t p
 }
 
 Result<std::unique_ptr<WallLink>> WallLink::open(const WallConfig& wall, const protocol::State& initial,
-                                                 pcp::PcpModel& model, std::uint32_t preview_width) {
+                                                 pcp::PcpModel& model, std::uint32_t preview_width, bool insecure) {
   auto link = std::unique_ptr<WallLink>(new WallLink(wall, model, preview_width));
   WallLink* self = link.get();
   SessionSinks sinks;
   sinks.record = [self](const MetricRecord& r) { self->on_record(r); };
   sinks.tile_image = [self](const protocol::TileImage& t) { self->on_tile(t); };
   sinks.log = [self](const std::string& node, const std::string& event) { self->on_log(node, event); };
-  auto session = WallSession::open(link->wall_, std::move(sinks));
+  auto session = WallSession::open(link->wall_, std::move(sinks), {insecure});
   if (!session) return session.error();
   link->session_ = std::move(session).value();
   std::vector<std::string> ids;
@@ -96,7 +96,7 @@ void WallLink::on_tile(const protocol::TileImage& tile) {
   protocol::TileImage raw;
   const protocol::TileImage* placed = &tile;
   if (tile.encoding == protocol::ImageEncoding::PngBase64) {
-    auto png = decode_png(tile.data, "tile image of " + tile.node);
+    auto png = decode_png(tile.data, "tile image of " + tile.node, std::uint64_t{tile.width} * tile.height);
     if (png) {
       raw.node = tile.node;
       raw.frame_id = tile.frame_id;

@@ -79,7 +79,8 @@ class WallLink {
  public:
   // Binds the session's sockets, publishes the first state, starts the wall thread.
   static Result<std::unique_ptr<WallLink>> open(const WallConfig& wall, const protocol::State& initial,
-                                                pcp::PcpModel& model, std::uint32_t preview_width);
+                                                pcp::PcpModel& model, std::uint32_t preview_width,
+                                                bool insecure = false);
   // Stops the wall thread (a quit asked for is sent first).
   ~WallLink();
   WallLink(const WallLink&) = delete;

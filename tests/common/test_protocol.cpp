@@ -2,6 +2,7 @@
 // and robustness against random and mutated bytes.
 #include <catch2/catch.hpp>
 
+#include <functional>
 #include <random>
 
 #include <nlohmann/json.hpp>
@@ -23,6 +24,7 @@ MetricRecord sample_record() {
   r.time_ms = 3.25;
   r.samples = 123456789012ULL;
   r.psnr = std::numeric_limits<double>::infinity();
+  r.view = {1080, 410, {0, 0, 240, 410}};  // a record on the wire has a valid tile
   return r;
 }
 
@@ -33,6 +35,7 @@ std::vector<std::uint8_t> fake_png() {
 // One message of every type, with non-default values.
 std::vector<AnyMessage> samples() {
   State state;
+  state.head_session = "1234-abcd";
   state.state_seq = 17;
   state.camera = orbit_camera(Box{}, 30.0, 20.0, 1.5, 40.0);
   state.params.sample_dist = 1.25;
@@ -42,18 +45,19 @@ std::vector<AnyMessage> samples() {
   state.volume = "ml:64";
   state.reference_params = reference_params(state.params);
   Hello hello{"left", 4242, "llvmpipe (LLVM 15.0.7, 256 bits)", kProtocolVersion, {"counters", "timestamps"}};
-  TileImage rgba{"right", 9, ImageKind::Preview, 2, 2, ImageEncoding::Rgba8Base64, {}};
+  TileImage rgba{"right", "1234-abcd", 9, ImageKind::Preview, 2, 2, ImageEncoding::Rgba8Base64, {}};
   for (int i = 0; i < 16; ++i) rgba.data.push_back(static_cast<std::uint8_t>(i * 17));
-  TileImage png{"left", 10, ImageKind::Full, 240, 410, ImageEncoding::PngBase64, fake_png()};
+  TileImage png{"left", "1234-abcd", 10, ImageKind::Full, 240, 410, ImageEncoding::PngBase64, fake_png()};
   return {state,
-          Frame{7, 17, ImageRequest::Preview, 320},
-          Command{CommandKind::CaptureReference},
-          Command{CommandKind::Quit},
+          Frame{"1234-abcd", 7, 17, ImageRequest::Preview, 320},
+          Command{"1234-abcd", CommandKind::CaptureReference},
+          Command{"1234-abcd", CommandKind::Quit},
           Welcome{"left", "head-2024-1"},
           hello,
           Heartbeat{"centre", "1234-abcd", 17, 6},
-          Record{"left", 42, sample_record()},
-          FrameDone{"left", 7, 17, 12.5},
+          Record{"left", "1234-abcd", 42, sample_record()},
+          FrameDone{"left", "1234-abcd", 7, 17, 12.5},
+          FrameFailed{"left", "1234-abcd", 8, 17, "volume 'x.nrrd' is outside the data folders"},
           rgba,
           png,
           ErrorReport{"right", "device lost"}};
@@ -66,7 +70,7 @@ ProtocolError error_of(std::string_view bytes, Channel channel = Channel::Any) {
 }
 
 // A valid encoded frame message as JSON, to break one field at a time.
-json frame_json() { return to_json(Message{5, Frame{7, 17, ImageRequest::None, 256}}); }
+json frame_json() { return to_json(Message{5, Frame{"1234-abcd", 7, 17, ImageRequest::None, 256}}); }
 
 }  // namespace
 
@@ -115,9 +119,9 @@ TEST_CASE("Parsed messages carry the values that were sent", "[common.protocol]"
   CHECK(r.samples == 123456789012ULL);
   CHECK(std::isinf(*r.psnr));
 
-  auto tile = parse_message(encode({1, all[9]}), "test");
+  auto tile = parse_message(encode({1, all[10]}), "test");
   REQUIRE(tile.ok());
-  CHECK(std::get<TileImage>(tile->body).data == std::get<TileImage>(all[9]).data);
+  CHECK(std::get<TileImage>(tile->body).data == std::get<TileImage>(all[10]).data);
 }
 
 TEST_CASE("Message types travel one way, errors both ways", "[common.protocol]") {
@@ -197,7 +201,7 @@ TEST_CASE("Body fields of every type are checked", "[common.protocol]") {
       {all[2], "command", "reboot", "'command' message: body.command: 'reboot' is not one of"},
       {all[4], "head_session", "", "body.head_session: must not be empty"},
       {all[5], "pid", 0, "'hello' message: body.pid: 0 is out of range"},
-      {all[5], "protocol", 2, "body.protocol: 2 differs from the envelope's \"v\" 1"},
+      {all[5], "protocol", 3, "body.protocol: 3 differs from the envelope's \"v\" 2"},
       {all[5], "capabilities", json{1}, "body.capabilities[0]"},
       {all[5], "node", "no such/node", "body.node: 'no such/node' is not a node id"},
       {all[6], "last_frame_id", -1, "'heartbeat' message: body.last_frame_id"},
@@ -205,14 +209,21 @@ TEST_CASE("Body fields of every type are checked", "[common.protocol]") {
       {all[7], "record", json::array(), "body.record: must be an object"},
       {all[7], "record", json{{"node", "left"}}, "body.record"},
       {all[8], "frame_ms", -1.0, "'frame_done' message: body.frame_ms"},
-      {all[9], "data", "AAAA", "body.data: decodes to 3 bytes, 2x2 RGBA8 is 16"},
-      {all[9], "width", 8193, "body.width: 8193 is out of range [1, 8192]"},  // previews are at most 8192 wide
-      {all[9], "encoding", "jpeg", "body.encoding: 'jpeg' is not one of"},
-      {all[9], "kind", "thumbnail", "body.kind"},
-      {all[10], "data", base64_encode(std::string_view("not a png file")), "body.data: is not a PNG file"},
-      {all[10], "data", "iVBO!w0KGgo=", "body.data: invalid base64 character at offset 4"},
-      {all[10], "height", 0, "'tile_image' message: body.height"},
-      {all[11], "message", "", "'error' message: body.message: must not be empty"},
+      {all[8], "frame_ms", 1e308, "'frame_done' message: body.frame_ms"},
+      {all[8], "head_session", "", "'frame_done' message: body.head_session: must not be empty"},
+      {all[9], "message", "", "'frame_failed' message: body.message: must not be empty"},
+      {all[9], "frame_id", 0, "'frame_failed' message: body.frame_id"},
+      {all[10], "data", "AAAA", "body.data: decodes to 3 bytes, 2x2 RGBA8 is 16"},
+      {all[10], "width", 8193, "body.width: 8193 is out of range [1, 8192]"},  // previews are at most 8192 wide
+      {all[10], "encoding", "jpeg", "body.encoding: 'jpeg' is not one of"},
+      {all[10], "kind", "thumbnail", "body.kind"},
+      {all[11], "data", base64_encode(std::string_view("not a png file")), "body.data: is not a PNG file"},
+      {all[11], "data", "iVBO!w0KGgo=", "body.data: invalid base64 character at offset 4"},
+      {all[11], "height", 0, "'tile_image' message: body.height"},
+      {all[12], "message", "", "'error' message: body.message: must not be empty"},
+      {all[0], "head_session", "", "'state' message: body.head_session: must not be empty"},
+      {all[1], "head_session", 7, "'frame' message: body.head_session: must be a string"},
+      {all[2], "head_session", json(), "'command' message: body.head_session"},
   };
   for (const auto& c : cases) {
     json j = to_json(Message{1, c.body});
@@ -269,7 +280,7 @@ TEST_CASE("Oversized messages are rejected, on the events socket before parsing"
   CHECK(late.node == "left");
 
   // A tile image may be larger.
-  TileImage tile{"left", 1, ImageKind::Full, 256, 256, ImageEncoding::Rgba8Base64,
+  TileImage tile{"left", "s", 1, ImageKind::Full, 256, 256, ImageEncoding::Rgba8Base64,
                  std::vector<std::uint8_t>(256 * 256 * 4, 7)};
   const std::string bytes = encode({1, tile});
   REQUIRE(bytes.size() > kMaxMessageBytes);
@@ -281,18 +292,24 @@ TEST_CASE("Oversized messages are rejected, on the events socket before parsing"
 
 TEST_CASE("A different protocol version is a mismatch naming both versions", "[common.protocol]") {
   json j = to_json(Message{1, Hello{"left", 99, "gpu", kProtocolVersion, {}}});
-  j["v"] = 2;
-  j["body"]["protocol"] = 2;
+  j["v"] = 3;
+  j["body"]["protocol"] = 3;
   j["body"]["new_field"] = true;  // a newer version may add fields: still a mismatch, not malformed
   j["also_new"] = 1;
   const auto e = error_of(j.dump());
   CHECK(e.kind == ProtocolErrorKind::VersionMismatch);
-  CHECK(e.peer_version == 2);
+  CHECK(e.peer_version == 3);
   CHECK(e.node == "left");
   CHECK(e.type == "hello");
-  CHECK_THAT(e.message, Catch::Contains("test: 'hello' message: protocol version 2 from node 'left'") &&
-                            Catch::Contains("speaks 1"));
-  CHECK(version_mismatch_text(2, "node 'left'", "head") == "protocol version 2 from node 'left', this head speaks 1");
+  CHECK_THAT(e.message, Catch::Contains("test: 'hello' message: protocol version 3 from node 'left'") &&
+                            Catch::Contains("speaks 2"));
+  CHECK(version_mismatch_text(3, "node 'left'", "head") == "protocol version 3 from node 'left', this head speaks 2");
+
+  // A head of version 1 (no head_session yet) is told apart, not misread.
+  json v1 = frame_json();
+  v1["v"] = 1;
+  v1["body"].erase("head_session");
+  CHECK(error_of(v1.dump()).peer_version == 1);
 
   json old = frame_json();
   old["v"] = 0;
@@ -416,4 +433,48 @@ TEST_CASE("The lever parameters travel, default when absent and are checked by n
   j["body"]["params"]["gradients"] = "auto";
   j["body"]["params"]["essGrid"] = 1;
   CHECK_THAT(error_of(j.dump()).message, Catch::Contains("body.params.essGrid"));
+}
+
+TEST_CASE("A record on the wire must be plausible: every number has a range", "[common.protocol]") {
+  const auto all = samples();
+  const auto with = [&](auto mutate) {
+    json j = to_json(Message{1, all[7]});
+    mutate(j["body"]["record"]);
+    return j.dump();
+  };
+  CHECK(parse_message(with([](json&) {}), "test").ok());
+  const std::pair<std::function<void(json&)>, const char*> cases[] = {
+      {[](json& r) { r["frame_ms"] = 1e308; }, "frame_ms: 1e+308 is outside [0, 1e+09]"},
+      {[](json& r) { r["frame_ms"] = -1; }, "frame_ms: -1"},
+      {[](json& r) { r["frame_ms"] = nullptr; }, "frame_ms: NaN"},
+      {[](json& r) { r["time_ms"] = 2e9; }, "time_ms"},
+      {[](json& r) { r["breakdown"]["gpu_ms"] = -0.5; }, "breakdown.gpu_ms"},
+      {[](json& r) { r["rays"] = 18446744073709551615ULL; }, "rays: 18446744073709551615 exceeds"},
+      {[](json& r) { r["samples"] = 100; r["non_empty"] = 101; }, "non_empty: 101 exceeds samples"},
+      {[](json& r) { r["rays"] = 0; r["ert_rays"] = 1; }, "ert_rays"},
+      {[](json& r) { r["ert_percent"] = 101; }, "ert_percent"},
+      {[](json& r) { r["psnr"] = -3; }, "psnr"},
+      {[](json& r) { r["mssim"] = 1.5; }, "mssim"},
+      {[](json& r) { r["util"] = 250; r["util_source"] = "cpu"; }, "util"},
+      {[](json& r) { r["start_ns"] = 10; r["end_ns"] = 5; }, "start_ns, end_ns"},
+      {[](json& r) { r["tile"] = {0, 0, 0, 0}; }, "view:"},
+      {[](json& r) { r["params"]["sampleDist"] = 0; }, "params:"},
+      {[](json& r) { r["lowres"]["size"] = {100000, 100000}; }, "lowres.size"},
+      {[](json& r) { r["frames"] = 0; }, "frames"},
+  };
+  for (const auto& [mutate, expect] : cases) {
+    const auto e = error_of(with(mutate), Channel::Records);
+    INFO(e.message);
+    CHECK(e.kind == ProtocolErrorKind::Malformed);
+    CHECK_THAT(e.message, Catch::Contains("body.record") && Catch::Contains(expect));
+  }
+  // The same checks, directly: a record of a real render passes.
+  MetricRecord r = sample_record();
+  r.rays = 240 * 410;
+  r.lowres = {1080, 410, 0, 0, 240, 410};
+  r.samples = 1000;
+  r.non_empty = 999;
+  CHECK(check_wire_ranges(r).ok());
+  r.rays = 240 * 410 + 1;
+  CHECK_THAT(check_wire_ranges(r).error().message, Catch::Contains("rays"));
 }

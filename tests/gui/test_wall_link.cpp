@@ -56,7 +56,7 @@ WallConfig one_node_wall() {
 // Just enough of a display daemon: hello, heartbeats, and whatever the test sends.
 class FakeNode {
  public:
-  explicit FakeNode(const WallConfig& wall) : sub_(ctx_, zmq::socket_type::sub), push_(ctx_, zmq::socket_type::push) {
+  explicit FakeNode(const WallConfig& wall) : sub_(ctx_, zmq::socket_type::sub), push_(ctx_, zmq::socket_type::dealer) {
     sub_.set(zmq::sockopt::subscribe, "all");
     sub_.set(zmq::sockopt::subscribe, "n0");
     sub_.connect("tcp://127.0.0.1:" + std::to_string(wall.head.event_port));
@@ -178,12 +178,19 @@ TEST_CASE("Input during a frame is coalesced into one state for the next frame, 
   r.frame_id = 1;
   r.time_ms = 3.0;
   r.frame_ms = 4.0;
-  node.send(protocol::FrameDone{"n0", 1, 1, 4.0});
-  node.send(protocol::Record{"n0", 1, r});
+  // What frame 1 was asked with: the head takes no record that says otherwise.
+  r.volume = initial.volume;
+  r.transfer_function = initial.transfer_function.name;
+  r.camera = initial.camera;
+  r.view = {100, 50, {0, 0, 100, 50}};
+  const std::string session = welcome->head_session;
+  node.send(protocol::FrameDone{"n0", session, 1, 1, 4.0});
+  node.send(protocol::Record{"n0", session, 1, r});
   ImageRGBA8 img(64, 32);
   for (std::size_t i = 0; i < img.pixels.size(); ++i) img.pixels[i] = 200;
   protocol::TileImage tile;
   tile.node = "n0";
+  tile.head_session = session;
   tile.frame_id = 1;
   tile.width = 64;
   tile.height = 32;
@@ -219,7 +226,7 @@ TEST_CASE("Input during a frame is coalesced into one state for the next frame, 
 
   // Capture reference: the command goes out with the next frame.
   link.capture_reference();
-  node.send(protocol::FrameDone{"n0", 2, sent.state_seq, 4.0});
+  node.send(protocol::FrameDone{"n0", session, 2, sent.state_seq, 4.0});
   seen.clear();
   REQUIRE(pump_until(link, node, seen, [&] { return !of_type<protocol::Frame>(seen).empty(); }));
   const auto commands = of_type<protocol::Command>(seen);

@@ -159,16 +159,16 @@ TEST_CASE("Malformed, oversized and foreign messages are rejected and counted, t
   REQUIRE(session->wait_for_nodes(kJoin));
 
   zmq::context_t ctx;
-  zmq::socket_t rogue(ctx, zmq::socket_type::push);
+  zmq::socket_t rogue(ctx, zmq::socket_type::dealer);
   rogue.set(zmq::sockopt::linger, 1000);
   rogue.connect(head_record_bind_endpoint(w.wall));
   const std::vector<std::string> bad = {
       "not json at all",
-      R"({"v": 1, "type": "frame_done", "seq": 1, "body": {"node": "n0", "frame_id": )",  // truncated
-      R"({"v": 2, "type": "hello", "seq": 1, "body": {"node": "n1"}})",                    // another version
-      R"({"v": 1, "type": "teleport", "seq": 1, "body": {}})",                             // unknown type
-      R"({"v": 1, "type": "frame_done", "seq": 1, "body": {"node": "n0", "frame_id": -3, "state_seq": 1, "frame_ms": 1}})",
-      R"({"v": 1, "type": "heartbeat", "seq": 1, "body": {"node": "n0", "head_session": ")" +
+      R"({"v": 2, "type": "frame_done", "seq": 1, "body": {"node": "n0", "frame_id": )",  // truncated
+      R"({"v": 3, "type": "hello", "seq": 1, "body": {"node": "n1"}})",                    // another version
+      R"({"v": 2, "type": "teleport", "seq": 1, "body": {}})",                             // unknown type
+      R"({"v": 2, "type": "frame_done", "seq": 1, "body": {"node": "n0", "head_session": "s", "frame_id": -3, "state_seq": 1, "frame_ms": 1}})",
+      R"({"v": 2, "type": "heartbeat", "seq": 1, "body": {"node": "n0", "head_session": ")" +
           std::string(100'000, 'x') + R"(", "state_seq": 0, "last_frame_id": 0}})",  // oversized
       std::string(1, '\0') + std::string(40, '\xff'),
   };
@@ -216,7 +216,7 @@ TEST_CASE("With CURVE keys, only the wall's nodes reach the head and only the he
 
   // Strangers: one without CURVE, one with a key the wall does not know.
   zmq::context_t ctx;
-  zmq::socket_t plain(ctx, zmq::socket_type::push), stranger(ctx, zmq::socket_type::push);
+  zmq::socket_t plain(ctx, zmq::socket_type::dealer), stranger(ctx, zmq::socket_type::dealer);
   const auto [pub, sec] = net::generate_keypair();
   stranger.set(zmq::sockopt::curve_serverkey, w.wall.head.curve->public_key);
   stranger.set(zmq::sockopt::curve_publickey, pub);
@@ -224,7 +224,7 @@ TEST_CASE("With CURVE keys, only the wall's nodes reach the head and only the he
   for (auto* s : {&plain, &stranger}) {
     s->set(zmq::sockopt::linger, 0);
     s->connect(head_record_bind_endpoint(w.wall));
-    const std::string forged = protocol::encode({1, protocol::FrameDone{"n0", 99, 1, 1.0}});
+    const std::string forged = protocol::encode({1, protocol::FrameDone{"n0", session->session_id(), 99, 1, 1.0}});
     s->send(zmq::buffer(forged), zmq::send_flags::dontwait);
   }
   for (int f = 0; f < 2; ++f) CHECK(session->run_frame().done.size() == 2);
