@@ -130,10 +130,10 @@ Result<TransferFunction> transfer_function_from_json(const nlohmann::json& j,
   TransferFunction tf;
   tf.name = what;
   if (const auto name = j.find("name"); name != j.end()) {
-    // j.value() would throw a type_error for a number or null.
-    if (!name->is_string() || name->get_ref<const std::string&>().empty() ||
-        name->get_ref<const std::string&>().size() > 256) {
-      return make_error(what + ": \"name\" must be a string of 1..256 bytes");
+    // j.value() would throw a type_error for a number or null. The bound
+    // leaves room for a file path, the name of a TF read from a file.
+    if (!name->is_string() || name->get_ref<const std::string&>().size() > 4096) {
+      return make_error(what + ": \"name\" must be a string of at most 4096 bytes");
     }
     tf.name = name->get<std::string>();
   }

@@ -250,11 +250,12 @@ TEST_CASE("Transfer-function names must be strings", "[common.tf][robust]") {
   const json points = json::array({json::array({0, 0, 0, 0, 0})});
   CHECK(transfer_function_from_json(json{{"name", "bone"}, {"points", points}}, "t")->name == "bone");
   CHECK(transfer_function_from_json(json{{"points", points}}, "t")->name == "t");  // the source by default
-  for (const json& name : {json(7), json(nullptr), json(""), json(std::string(257, 'n')), json::array()}) {
+  CHECK(transfer_function_from_json(json{{"name", ""}, {"points", points}}, "t")->name.empty());
+  for (const json& name : {json(7), json(nullptr), json(false), json(std::string(4097, 'n')), json::array()}) {
     INFO(name.dump().substr(0, 20));
     auto tf = transfer_function_from_json(json{{"name", name}, {"points", points}}, "t");
     REQUIRE_FALSE(tf.ok());
-    CHECK(tf.error().message == "t: \"name\" must be a string of 1..256 bytes");
+    CHECK(tf.error().message == "t: \"name\" must be a string of at most 4096 bytes");
   }
 }
 

@@ -304,9 +304,9 @@ inline std::vector<Probe> json_probes() {
   const auto wall = [](const std::string& f) { return error_of(load_wall_config(f)); };
   const auto camera = [](const std::string& f) { return error_of(parse_camera_spec(f, centred_box({1, 1, 1}))); };
 
-  p.push_back({"tf name is a number", "tf.json", "\"name\" must be a string",
+  p.push_back({"tf name is a number", "tf.json", "\"name\" must be a string of at most 4096 bytes",
                text_file("tf.json", R"({"name": 7, "points": [[0, 0, 0, 0, 0]]})"), tf});
-  p.push_back({"tf name is null", "tf.json", "\"name\" must be a string",
+  p.push_back({"tf name is null", "tf.json", "\"name\" must be a string of at most 4096 bytes",
                text_file("tf.json", R"({"name": null, "points": [[0, 0, 0, 0, 0]]})"), tf});
   p.push_back({"tf is a directory (--tf some-folder)", "some-folder", "is a directory, not a JSON file", folder("some-folder"), tf});
   p.push_back({"tf with a duplicate key", "tf.json", "line 3: duplicate key 'points'",
