@@ -2,79 +2,293 @@
 # Starts, stops or lists the display daemons of a wall: one
 # `voltune-display serve --wall WALL --node ID` per node, on the node's host
 # (locally when the host is this machine or a loopback address, otherwise
-# over ssh, with the same checkout path on the remote machine), with one log
-# per node under out/wall-logs/<wall>/.
+# over ssh, with the same checkout path on the remote machine).
 #
 #   scripts/launch-wall.sh WALL.json [start|stop|status] [-- extra serve flags]
+#
+# start   starts every node's daemon that is not running yet (detached: its own
+#         session, stdin from /dev/null, stdout and stderr into its log), then
+#         waits until each logs "[voltune-display ID] tile ..." (at most
+#         VOLTUNE_WALL_START_TIMEOUT seconds, default 10). A daemon that exits
+#         meanwhile has its log's last lines printed; exit code 1.
+# stop    SIGTERM to every node's daemon, up to VOLTUNE_WALL_STOP_TIMEOUT seconds
+#         (default 10) for it to exit, then SIGKILL; exit code 1 if a daemon
+#         could not be stopped. stop and status also find a node's daemon of
+#         this wall file that has no pid file (/proc), e.g. another run folder's.
+# status  exit code 0 when every node's daemon runs, else 1.
+# A pid counts only while /proc/PID/cmdline is that node's
+# `voltune-display serve --wall WALL --node ID`: a stale pid file (dead pid,
+# or a pid now used by another process) is reported and removed, its pid is
+# never signalled. Bad input (wall file, node id, host) exits 2.
+#
+# Environment:
+#   VOLTUNE_WALL_RUN_DIR  folder of the pid files and logs (ID.pid, ID.log), on
+#                         every node's host; default out/wall-logs/<wall file name>/
+#                         in the checkout
+#   VOLTUNE_BUILD_DIR     build folder holding display/voltune-display (default build/)
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 usage() { echo "usage: $0 WALL.json [start|stop|status] [-- extra voltune-display serve flags]" >&2; exit 2; }
+die() { echo "launch-wall: $*" >&2; exit 2; }
 [ $# -ge 1 ] || usage
-case "$1" in -h|--help) sed -n 2,8p "$0"; exit 0 ;; -*) usage ;; esac
-[ -f "$1" ] || { echo "launch-wall: no wall file '$1'" >&2; exit 2; }
+case "$1" in -h|--help) sed -n '2,/^set -euo/p' "$0" | sed '$d; s/^# \{0,1\}//'; exit 0 ;; -*) usage ;; esac
+[ -f "$1" ] || die "no wall file '$1'"
+wall_arg=$1
 wall=$(realpath "$1"); shift
 action=${1:-start}; [ $# -gt 0 ] && shift
 [ "${1:-}" = "--" ] && shift
 extra=("$@")
-[ -f "$wall" ] || { echo "launch-wall: no wall file '$wall'" >&2; exit 2; }
 case "$action" in start|stop|status) ;; *) usage ;; esac
+start_timeout=${VOLTUNE_WALL_START_TIMEOUT:-10}
+stop_timeout=${VOLTUNE_WALL_STOP_TIMEOUT:-10}
+[[ $start_timeout =~ ^[0-9]+$ ]] || die "VOLTUNE_WALL_START_TIMEOUT '$start_timeout' is not a whole number of seconds"
+[[ $stop_timeout =~ ^[0-9]+$ ]] || die "VOLTUNE_WALL_STOP_TIMEOUT '$stop_timeout' is not a whole number of seconds"
 
-build_dir=${VOLTUNE_BUILD_DIR:-$root/build}
+build_dir=$(realpath -m "${VOLTUNE_BUILD_DIR:-$root/build}")
 display="$build_dir/display/voltune-display"
 name=$(basename "$wall" .json)
-logs="$root/out/wall-logs/$name"
-mkdir -p "$logs"
+run_dir=$(realpath -m "${VOLTUNE_WALL_RUN_DIR:-$root/out/wall-logs/$name}")
+
+# Node ids are what the binaries accept (1..64 of A-Z a-z 0-9 . _ -, not
+# "all"); hosts are DNS names, IP addresses or ssh aliases, optionally user@.
+id_re='^[A-Za-z0-9._-]{1,64}$'
+host_re='^([A-Za-z0-9_][A-Za-z0-9._-]{0,63}@)?[A-Za-z0-9_:][A-Za-z0-9._:-]{0,252}$'
 
 # "id host" per node, read with the interpreter every Debian has.
-nodes=$(python3 -c '
-import json, sys
-w = json.load(open(sys.argv[1]))
-for n in w["nodes"]:
-    print(n["id"], n["host"])
-' "$wall") || { echo "launch-wall: cannot read nodes from $wall" >&2; exit 2; }
+nodes=$(python3 - "$wall" "$id_re" "$host_re" <<'EOF'
+import json, re, sys
+path, id_re, host_re = sys.argv[1], sys.argv[2], sys.argv[3]
+def fail(msg):
+    print(f"launch-wall: {path}: {msg}", file=sys.stderr)
+    sys.exit(2)
+try:
+    with open(path, encoding="utf-8") as f:
+        w = json.load(f)
+except (OSError, ValueError) as e:
+    fail(f"cannot read JSON: {e}")
+nodes = w.get("nodes") if isinstance(w, dict) else None
+if not isinstance(nodes, list) or not nodes:
+    fail("nodes: expected a non-empty list")
+seen = set()
+for i, n in enumerate(nodes):
+    if not isinstance(n, dict):
+        fail(f"nodes[{i}]: expected an object")
+    nid, host = n.get("id"), n.get("host")
+    if not isinstance(nid, str) or not re.fullmatch(id_re[1:-1], nid, re.ASCII) or nid == "all":
+        fail(f"nodes[{i}].id: {nid!r} is not a node id (1..64 of A-Z a-z 0-9 . _ -, not 'all')")
+    if nid in seen:
+        fail(f"nodes[{i}].id: {nid!r} is not unique")
+    seen.add(nid)
+    if not isinstance(host, str) or not re.fullmatch(host_re[1:-1], host, re.ASCII):
+        fail(f"nodes[{i}].host: {host!r} is not a host name or address ([user@]host of A-Z a-z 0-9 . _ : -)")
+    print(nid, host)
+EOF
+) || exit 2
 
+# What runs on a node's host, with its arguments as argv (never pasted into
+# the script text): locally `bash -c "$node_ops" launch-wall OP ARGS...`, over
+# ssh the same with every word quoted for the remote shell.
+read -r -d '' node_ops <<'OPS' || true
+set -u
+alive() {  # PID: exists and is not a zombie (no fork: /proc is scanned with it)
+  local k v rest
+  while read -r k v rest; do
+    [ "$k" = State: ] || continue
+    [ "$v" != Z ] && [ "$v" != X ]; return
+  done 2>/dev/null < "/proc/$1/status"
+  return 1
+}
+is_daemon() {  # PID WALL ID: PID is `voltune-display serve ... --wall WALL ... --node ID ...`
+  local pid=$1 wall=$2 id=$3 i w=0 n=0 args=()
+  [[ $pid =~ ^[1-9][0-9]{0,9}$ ]] || return 1
+  mapfile -d '' args 2>/dev/null < "/proc/$pid/cmdline" || return 1
+  [ ${#args[@]} -ge 6 ] && [ "${args[0]##*/}" = voltune-display ] && [ "${args[1]}" = serve ] || return 1
+  alive "$pid" || return 1
+  for ((i = 2; i + 1 < ${#args[@]}; i++)); do
+    [ "${args[i]}" = --wall ] && [ "${args[i+1]}" = "$wall" ] && w=1
+    [ "${args[i]}" = --node ] && [ "${args[i+1]}" = "$id" ] && n=1
+  done
+  [ $w = 1 ] && [ $n = 1 ]
+}
+describe() {  # PID: what that pid is now
+  if ! alive "$1"; then echo "no such process"; return; fi
+  local c; c=$(tr '\0' ' ' 2>/dev/null < "/proc/$1/cmdline" | cut -c1-80)
+  echo "another process: ${c:-?}"
+}
+# Sets `daemons` to the pids of this node's daemons: the pid file's when it
+# is one, and any other found in /proc (started without this run folder).
+# A stale pid file is reported and removed.
+find_daemons() {  # LABEL PIDFILE WALL ID
+  local label=$1 pidfile=$2 wall=$3 id=$4 pid="" p
+  daemons=()
+  if [ -f "$pidfile" ]; then
+    pid=$(head -c 32 "$pidfile" 2>/dev/null | tr -dc 0-9)
+    if [ -n "$pid" ] && is_daemon "$pid" "$wall" "$id"; then
+      daemons+=("$pid")
+    else
+      echo "$label: stale pid file $pidfile (pid ${pid:-none}: $( [ -n "$pid" ] && describe "$pid" || echo unreadable)); removed, nothing signalled"
+      rm -f "$pidfile"
+      pid=""
+    fi
+  fi
+  for p in /proc/[0-9]*; do
+    p=${p#/proc/}
+    [ "$p" = "$pid" ] && continue
+    is_daemon "$p" "$wall" "$id" && daemons+=("$p")
+  done
+  return 0
+}
+marker() { printf -- '--- launch-wall: start of %s' "$1"; }
+op=$1; shift
+case "$op" in
+  status)  # LABEL RUN WALL ID
+    label=$1 run=$2 wall=$3 id=$4
+    find_daemons "$label" "$run/$id.pid" "$wall" "$id"
+    if [ ${#daemons[@]} = 0 ]; then echo "$label: not running"; exit 1; fi
+    if [ -f "$run/$id.pid" ]; then echo "$label: running (pid ${daemons[*]})"
+    else echo "$label: running (pid ${daemons[*]}, no pid file in $run)"; fi
+    ;;
+  start)  # LABEL RUN WALL ID ROOT DISPLAY [serve flags...]; exit 3: already running
+    label=$1 run=$2 wall=$3 id=$4 root=$5 bin=$6; shift 6
+    pidfile="$run/$id.pid" log="$run/$id.log"
+    find_daemons "$label" "$pidfile" "$wall" "$id"
+    if [ ${#daemons[@]} != 0 ]; then echo "$label: already running (pid ${daemons[*]})"; exit 3; fi
+    [ -x "$bin" ] || { echo "$label: no executable $bin (build first)"; exit 1; }
+    mkdir -p "$run" && cd "$root" || exit 1
+    printf '%s at %s\n' "$(marker "$id")" "$(date '+%F %T')" >>"$log" || exit 1
+    export XDG_RUNTIME_DIR=${XDG_RUNTIME_DIR:-/tmp}
+    # Not a process group leader (no job control here), so setsid execs
+    # without forking: $! is the daemon itself.
+    if command -v setsid >/dev/null; then
+      setsid nohup "$bin" serve --wall "$wall" --node "$id" "$@" </dev/null >>"$log" 2>&1 &
+    else
+      nohup "$bin" serve --wall "$wall" --node "$id" "$@" </dev/null >>"$log" 2>&1 &
+    fi
+    pid=$!
+    echo "$pid" >"$pidfile.tmp" && mv -f "$pidfile.tmp" "$pidfile"
+    echo "$label: started (pid $pid, log $log)"
+    ;;
+  check)  # LABEL RUN WALL ID: 0 up, 10 still starting, 1 exited (log's last lines printed)
+    label=$1 run=$2 wall=$3 id=$4
+    pidfile="$run/$id.pid" log="$run/$id.log"
+    pid=$(head -c 32 "$pidfile" 2>/dev/null | tr -dc 0-9)
+    since=$(awk -v m="$(marker "$id")" 'index($0, m) == 1 { s = "" } { s = s $0 "\n" } END { printf "%s", s }' "$log" 2>/dev/null)
+    if [ -n "$pid" ] && alive "$pid"; then
+      if is_daemon "$pid" "$wall" "$id" &&
+         awk -v p="[voltune-display $id] tile " 'index($0, p) == 1 { f = 1 } END { exit !f }' <<<"$since"; then
+        echo "$label: up (pid $pid)"; exit 0
+      fi
+      exit 10
+    fi
+    echo "$label: exited at start; last lines of $log:"
+    tail -n 15 <<<"$since" | sed 's/^/    /'
+    [ -n "$pid" ] && ! is_daemon "$pid" "$wall" "$id" && rm -f "$pidfile"
+    exit 1
+    ;;
+  stop)  # LABEL RUN WALL ID TIMEOUT_S
+    label=$1 run=$2 wall=$3 id=$4 timeout=$5
+    pidfile="$run/$id.pid"
+    find_daemons "$label" "$pidfile" "$wall" "$id"
+    if [ ${#daemons[@]} = 0 ]; then echo "$label: not running"; rm -f "$pidfile"; exit 0; fi
+    left() { local p; remaining=(); for p in "${daemons[@]}"; do is_daemon "$p" "$wall" "$id" && remaining+=("$p"); done; return 0; }
+    kill -TERM "${daemons[@]}" 2>/dev/null
+    how=SIGTERM
+    for ((i = 0; i < timeout * 10; i++)); do left; [ ${#remaining[@]} = 0 ] && break; sleep 0.1; done
+    left
+    if [ ${#remaining[@]} != 0 ]; then
+      how="SIGKILL after ${timeout} s"
+      kill -KILL "${remaining[@]}" 2>/dev/null
+      for ((i = 0; i < 50; i++)); do left; [ ${#remaining[@]} = 0 ] && break; sleep 0.1; done
+    fi
+    if [ ${#remaining[@]} != 0 ]; then echo "$label: could not stop pid ${remaining[*]}"; exit 1; fi
+    rm -f "$pidfile"
+    echo "$label: stopped (pid ${daemons[*]}, $how)"
+    ;;
+  *) echo "launch-wall: unknown node operation '$op'" >&2; exit 2 ;;
+esac
+OPS
+
+local_names=()
 is_local() {
-  case "$1" in
-    localhost|127.*|::1|"$(hostname)"|"$(hostname -f 2>/dev/null || true)") return 0 ;;
-  esac
-  hostname -I 2>/dev/null | tr ' ' '\n' | grep -qx "$1"
+  case "$1" in localhost|127.*|::1) return 0 ;; *@*) return 1 ;; esac
+  if [ ${#local_names[@]} = 0 ]; then
+    local_names=("$(hostname)" "$(hostname -f 2>/dev/null || true)")
+    read -r -a addrs <<<"$(hostname -I 2>/dev/null || true)"
+    local_names+=("${addrs[@]}")
+  fi
+  local n
+  for n in "${local_names[@]}"; do [ -n "$n" ] && [ "$n" = "$1" ] && return 0; done
+  return 1
+}
+shq() { printf "'%s'" "${1//\'/\'\\\'\'}"; }  # one word for any POSIX shell
+on_node() {  # HOST OP ARGS...: runs node_ops there
+  local host=$1; shift
+  if is_local "$host"; then
+    bash -c "$node_ops" launch-wall "$@"
+  else
+    local cmd="bash -c $(shq "$node_ops") launch-wall" a
+    for a in "$@"; do cmd+=" $(shq "$a")"; done
+    ssh -n -o BatchMode=yes -- "$host" "$cmd"
+  fi
 }
 
-run_on() {  # host command...
-  local host=$1; shift
-  if is_local "$host"; then bash -c "$*"; else ssh -o BatchMode=yes "$host" "$*"; fi
-}
+ids=() hosts=()
+while read -r id host; do
+  # Checked again here, right before use.
+  [[ $id =~ $id_re && $id != all ]] || die "$wall: node id '$id' refused"
+  [[ $host =~ $host_re ]] || die "$wall: host '$host' of node '$id' refused"
+  ids+=("$id") hosts+=("$host")
+done <<<"$nodes"
 
 rc=0
-while read -r id host; do
-  pidfile="$logs/$id.pid"
-  log="$logs/$id.log"
-  case "$action" in
-    start)
-      if run_on "$host" "[ -f '$pidfile' ] && kill -0 \$(cat '$pidfile') 2>/dev/null"; then
-        echo "$id: already running on $host (pid $(run_on "$host" "cat '$pidfile'"))"
-        continue
+case "$action" in
+  status)
+    for i in "${!ids[@]}"; do
+      on_node "${hosts[i]}" status "${ids[i]} on ${hosts[i]}" "$run_dir" "$wall" "${ids[i]}" || rc=1
+    done
+    ;;
+  stop)  # all nodes at once (a daemon may take seconds to exit), reported in order
+    tmp=$(mktemp -d "${TMPDIR:-/tmp}/launch-wall.XXXXXX")
+    trap 'rm -rf "$tmp"' EXIT
+    pids=()
+    for i in "${!ids[@]}"; do
+      on_node "${hosts[i]}" stop "${ids[i]} on ${hosts[i]}" "$run_dir" "$wall" "${ids[i]}" "$stop_timeout" \
+        >"$tmp/$i" 2>&1 &
+      pids+=($!)
+    done
+    for i in "${!ids[@]}"; do
+      wait "${pids[i]}" || rc=1
+      cat "$tmp/$i"
+    done
+    ;;
+  start)
+    mkdir -p "$run_dir"
+    started=()
+    for i in "${!ids[@]}"; do
+      r=0
+      on_node "${hosts[i]}" start "${ids[i]} on ${hosts[i]}" "$run_dir" "$wall" "${ids[i]}" "$root" "$display" \
+        ${extra[@]+"${extra[@]}"} || r=$?
+      case $r in 0) started+=("$i") ;; 3) ;; *) rc=1 ;; esac
+    done
+    deadline=$((SECONDS + start_timeout))
+    while [ ${#started[@]} != 0 ]; do
+      pending=()
+      for i in "${started[@]}"; do
+        r=0
+        on_node "${hosts[i]}" check "${ids[i]} on ${hosts[i]}" "$run_dir" "$wall" "${ids[i]}" || r=$?
+        case $r in 0) ;; 10) pending+=("$i") ;; *) rc=1 ;; esac
+      done
+      started=(${pending[@]+"${pending[@]}"})
+      [ ${#started[@]} = 0 ] && break
+      if [ $SECONDS -ge $deadline ]; then
+        for i in "${started[@]}"; do
+          echo "${ids[i]} on ${hosts[i]}: still starting after ${start_timeout} s (log $run_dir/${ids[i]}.log)"
+        done
+        break
       fi
-      run_on "$host" "cd '$root' && XDG_RUNTIME_DIR=\${XDG_RUNTIME_DIR:-/tmp} nohup '$display' serve --wall '$wall' --node '$id' ${extra[*]:-} >>'$log' 2>&1 </dev/null & echo \$! >'$pidfile'"
-      echo "$id: started on $host (pid $(run_on "$host" "cat '$pidfile'"), log $log)"
-      ;;
-    stop)
-      if run_on "$host" "[ -f '$pidfile' ] && kill \$(cat '$pidfile') 2>/dev/null"; then
-        run_on "$host" "for i in \$(seq 50); do kill -0 \$(cat '$pidfile') 2>/dev/null || break; sleep 0.1; done; kill -9 \$(cat '$pidfile') 2>/dev/null; rm -f '$pidfile'" || true
-        echo "$id: stopped on $host"
-      else
-        echo "$id: not running on $host"
-        run_on "$host" "rm -f '$pidfile'" || true
-      fi
-      ;;
-    status)
-      if run_on "$host" "[ -f '$pidfile' ] && kill -0 \$(cat '$pidfile') 2>/dev/null"; then
-        echo "$id: running on $host (pid $(run_on "$host" "cat '$pidfile'"))"
-      else
-        echo "$id: not running on $host"
-        rc=1
-      fi
-      ;;
-  esac
-done <<<"$nodes"
+      sleep 0.2
+    done
+    [ $rc = 0 ] || echo "launch-wall: not every daemon started (any still running: $0 $wall_arg status; stop)" >&2
+    ;;
+esac
 exit $rc
