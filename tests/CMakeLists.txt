@@ -88,6 +88,13 @@ add_test(NAME wall.netns COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/wall/netns_wall_te
          $<TARGET_FILE:voltune-head> $<TARGET_FILE:voltune-display>)
 set_tests_properties(wall.netns PROPERTIES TIMEOUT 240 LABELS "wall" SKIP_RETURN_CODE 77)
 
+# scripts/launch-wall.sh as operators use it: daemons it starts kept across
+# several head sessions (each renders its own scene), a killed head, stop,
+# stale pid files, a daemon failing at start, hostile node ids, the ssh path.
+add_test(NAME wall.launch COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/wall/launch_wall_test.sh"
+         "${PROJECT_BINARY_DIR}" "${PROJECT_SOURCE_DIR}")
+set_tests_properties(wall.launch PROPERTIES TIMEOUT 300 LABELS wall)
+
 # The loaders and JSON-file readers built again with ASan + UBSan, whatever
 # the build type, and run on every bad file of issue 12 and on good files of
 # every format (tests/probe/, docs/robustness.md "Bad files"). A separate
