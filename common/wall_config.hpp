@@ -58,7 +58,7 @@ struct Timeouts {
   std::uint32_t heartbeat_ms = 500;   // how often an idle daemon says it is alive
   // A live node that has neither finished nor failed a frame this long after
   // it was asked has failed it (a hung device keeps heartbeating).
-  std::uint32_t frame_ms = 600'000;
+  std::uint32_t frame_ms = 120'000;
   bool operator==(const Timeouts&) const = default;
 };
 

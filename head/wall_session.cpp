@@ -180,14 +180,9 @@ bool WallSession::accept_connection(NodeState& node, const std::string& connecti
   return false;
 }
 
-WallSession::AskedFrame* WallSession::asked_of(NodeState& node, const std::string& head_session,
-                                               std::uint64_t frame_id, std::string_view type) {
+// handle() has refused answers of other sessions already.
+WallSession::AskedFrame* WallSession::asked_of(NodeState& node, std::uint64_t frame_id, std::string_view type) {
   const std::string what = "a '" + std::string(type) + "' for " + frame_text(frame_id);
-  if (head_session != session_id_) {
-    // A daemon's backlog from an earlier head: stale, not a lie, still refused.
-    refuse(&node, false, what + " of head session '" + head_session + "', not this one");
-    return nullptr;
-  }
   const auto it = asked_.find(frame_id);
   if (it == asked_.end() || it->second.asked.count(node.id) == 0) {
     refuse(&node, false,
@@ -224,7 +219,7 @@ void WallSession::on_heartbeat(NodeState& node, const protocol::Heartbeat& m) {
 }
 
 void WallSession::on_frame_done(NodeState& node, const protocol::FrameDone& m) {
-  AskedFrame* f = asked_of(node, m.head_session, m.frame_id, protocol::FrameDone::kType);
+  AskedFrame* f = asked_of(node, m.frame_id, protocol::FrameDone::kType);
   if (f == nullptr) return;
   if (f->done.count(node.id) != 0 || f->failed.count(node.id) != 0) {
     refuse(&node, false, "a second answer for " + frame_text(m.frame_id));
@@ -242,7 +237,7 @@ void WallSession::on_frame_done(NodeState& node, const protocol::FrameDone& m) {
 }
 
 void WallSession::on_frame_failed(NodeState& node, const protocol::FrameFailed& m) {
-  AskedFrame* f = asked_of(node, m.head_session, m.frame_id, protocol::FrameFailed::kType);
+  AskedFrame* f = asked_of(node, m.frame_id, protocol::FrameFailed::kType);
   if (f == nullptr) return;
   if (f->done.count(node.id) != 0 || f->failed.count(node.id) != 0) {
     refuse(&node, false, "a second answer for " + frame_text(m.frame_id));
@@ -281,7 +276,7 @@ std::string record_mismatch(const MetricRecord& r, const protocol::State& state,
 }  // namespace
 
 void WallSession::on_record(NodeState& node, const protocol::Record& m) {
-  AskedFrame* f = asked_of(node, m.head_session, m.frame_id, protocol::Record::kType);
+  AskedFrame* f = asked_of(node, m.frame_id, protocol::Record::kType);
   if (f == nullptr) return;
   if (f->done.count(node.id) == 0) {
     refuse(&node, false, "a record for " + frame_text(m.frame_id) + " before (or without) its frame_done");
@@ -302,7 +297,7 @@ void WallSession::on_record(NodeState& node, const protocol::Record& m) {
 }
 
 void WallSession::on_tile_image(NodeState& node, const protocol::TileImage& m) {
-  AskedFrame* f = asked_of(node, m.head_session, m.frame_id, protocol::TileImage::kType);
+  AskedFrame* f = asked_of(node, m.frame_id, protocol::TileImage::kType);
   if (f == nullptr) return;
   const PixelRect& tile = wall_.nodes[index_of(node)].tile;
   const bool full = f->want_image == protocol::ImageRequest::Full;
@@ -344,7 +339,21 @@ void WallSession::handle(const std::string& connection, const protocol::Message&
             if (worth_logging(unattributed_.rejected())) log(m.node, "not a node of this wall; ignored");
             return;
           }
-          constexpr bool claims = std::is_same_v<T, protocol::Hello> || std::is_same_v<T, protocol::Heartbeat>;
+          // A hello claims the node's name for its connection, and so does a
+          // heartbeat naming another head's session (a daemon that outlived
+          // its head). A heartbeat naming this session proves nothing about
+          // who sends it: anyone may read the session off the events socket.
+          bool claims = std::is_same_v<T, protocol::Hello>;
+          if constexpr (std::is_same_v<T, protocol::Heartbeat>) claims = m.head_session != session_id_;
+          // Answers to another head's frames (a daemon's backlog reaching a
+          // new head first) are stale, whoever sends them.
+          if constexpr (requires { m.frame_id; }) {
+            if (m.head_session != session_id_) {
+              refuse(node, false, "a '" + std::string(T::kType) + "' for " + frame_text(m.frame_id) +
+                                      " of head session '" + m.head_session.substr(0, 64) + "', not this one");
+              return;
+            }
+          }
           if (!accept_connection(*node, connection, claims, T::kType)) return;
           if constexpr (std::is_same_v<T, protocol::Hello>) {
             node->last_seen = Clock::now();
@@ -461,6 +470,10 @@ void WallSession::check_frame_timeouts() {
     fail_node_frame(n, pending_->outcome.frame_id,
                     "no answer within timeouts.frame_ms (" + std::to_string(wall_.timeouts.frame_ms) +
                         " ms) though the node is alive");
+    // It leaves the lock (heartbeats alone must not hold the wall); its next
+    // heartbeat brings it back for the next frame.
+    n.live = false;
+    ++n.times_lost;
   }
 }
 

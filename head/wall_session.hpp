@@ -156,8 +156,7 @@ class WallSession {
   bool accept_connection(NodeState& node, const std::string& connection, bool may_claim, std::string_view type);
   // The frame a frame_done, frame_failed, record or tile image refers to,
   // when this session asked it of `node`; otherwise counts the refusal.
-  AskedFrame* asked_of(NodeState& node, const std::string& head_session, std::uint64_t frame_id,
-                       std::string_view type);
+  AskedFrame* asked_of(NodeState& node, std::uint64_t frame_id, std::string_view type);
   void on_heartbeat(NodeState& node, const protocol::Heartbeat& m);
   void on_frame_done(NodeState& node, const protocol::FrameDone& m);
   void on_frame_failed(NodeState& node, const protocol::FrameFailed& m);

@@ -72,7 +72,14 @@ TestWall::TestWall(std::size_t nodes, std::uint32_t tile_w, std::uint32_t tile_h
     for (auto& n : j["nodes"]) n["curve"] = keys(n["id"].get<std::string>());
   }
   wall_path = dir + "/wall.json";
-  std::ofstream(wall_path) << j.dump(2);
+  file = j;
+  set("name", j["name"]);
+}
+
+void TestWall::set(const std::string& key, const nlohmann::json& value) {
+  if (key.starts_with("timeouts.")) file["timeouts"][key.substr(9)] = value;
+  else file[key] = value;
+  std::ofstream(wall_path) << file.dump(2);
   auto loaded = load_wall_config(wall_path);
   if (!loaded) FAIL(loaded.error().message);
   wall = *loaded;

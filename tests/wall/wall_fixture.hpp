@@ -4,6 +4,8 @@
 // (validation layer on), and helpers to drive a head session.
 #include <catch2/catch.hpp>
 
+#include <nlohmann/json.hpp>
+
 #include <memory>
 #include <string>
 #include <vector>
@@ -23,11 +25,15 @@ struct TestWall {
   std::vector<MetricRecord> records;  // every record the head received
   std::vector<std::string> events;    // the head's log lines
   std::vector<protocol::TileImage> images;  // every tile image the head received
+  nlohmann::json file;                      // what the wall file holds
 
   // `nodes` tiles of `tile_w` x `tile_h` side by side, overlapping by `blend` px.
   TestWall(std::size_t nodes, std::uint32_t tile_w, std::uint32_t tile_h, std::uint32_t blend, bool curve = false,
            std::uint32_t node_lost_ms = 3000);
   ~TestWall();
+  // Rewrites the wall file with `key` (top level or "timeouts.KEY") set to
+  // `value`; before start_daemons().
+  void set(const std::string& key, const nlohmann::json& value);
 
   void start_daemons();
   std::unique_ptr<WallSession> open_session();  // sinks collect records and events
