@@ -305,7 +305,8 @@ EOF
 chmod +x "$odd/bin/ssh"
 export SSH_LOG="$tmp/ssh.log"
 remote() { PATH="$odd/bin:$PATH" VOLTUNE_WALL_RUN_DIR="$odd/run \$x" lw "$@"; }
-remote 90 "$odd/wall.json" start -- --reference-cache "$odd/cache 'c'"
+# Its head.host is no loopback address and it has no CURVE keys: --insecure.
+remote 90 "$odd/wall.json" start -- --insecure --reference-cache "$odd/cache 'c'"
 [ $rc = 0 ] || fail "start over ssh exited $rc"
 [ "$(grep -c ': up (pid ' <<<"$out")" = 2 ] || fail "start over ssh should bring both up"
 [ "$(daemons_of "$odd/wall.json" | wc -l)" = 2 ] || fail "expected 2 daemons of $odd/wall.json"
