@@ -119,3 +119,10 @@ target_link_libraries(probe_loaders PRIVATE voltune_catch_main voltune_warnings 
 add_test(NAME probe.loaders COMMAND probe_loaders)
 set_tests_properties(probe.loaders PROPERTIES TIMEOUT 120 LABELS probe ENVIRONMENT
   "ASAN_OPTIONS=halt_on_error=1:abort_on_error=1:detect_leaks=1:max_allocation_size_mb=256:quarantine_size_mb=16;UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1")
+
+# `voltune-head run` and `voltune-display serve` as a user runs them: no
+# daemons up, --local, an --out of an earlier run, SIGTERM, volume paths and
+# data_dirs, walls beyond loopback without keys, a bind address the host lacks.
+add_test(NAME wall.run-cli COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/wall/run_cli_test.sh"
+         $<TARGET_FILE:voltune-head> $<TARGET_FILE:voltune-display>)
+set_tests_properties(wall.run-cli PROPERTIES TIMEOUT 300 LABELS wall)

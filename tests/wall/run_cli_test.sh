@@ -1,0 +1,153 @@
+#!/usr/bin/env bash
+# `voltune-head run` and `voltune-display serve` as a user runs them (issue 12):
+#   a) no daemon up: run ends after --join-timeout naming the nodes that never
+#      joined and how to start them (exit 1), fast
+#   b) --local runs the script; a second run into the same --out is refused
+#      (exit 2) and --overwrite replaces the earlier files
+#   c) SIGTERM mid-run: exit 143 soon, summary.json says "interrupted", every
+#      record of the frames rendered is in metrics.jsonl
+#   d) a relative volume path is resolved where the head runs; a file outside
+#      the wall's data_dirs is refused before any node is asked (exit 2)
+#   e) walls beyond loopback without CURVE keys: run and serve refuse (exit 2)
+#      unless --insecure
+#   f) serve on a bind address this host lacks: exit 2 at once; SIGTERM on a
+#      waiting daemon: exit 0 within 2 s, "stopped by signal"
+# Usage: run_cli_test.sh VOLTUNE_HEAD VOLTUNE_DISPLAY
+set -uo pipefail
+head_bin=$1
+display=$2
+export VOLTUNE_DISPLAY=$display
+export XDG_RUNTIME_DIR=${XDG_RUNTIME_DIR:-/tmp}
+tmp=$(mktemp -d "${TMPDIR:-/tmp}/voltune-run-cli.XXXXXX")
+pids=()
+cleanup() {
+  local p
+  for p in ${pids[@]+"${pids[@]}"}; do kill -KILL "$p" 2>/dev/null; done
+  rm -rf "$tmp"
+}
+trap cleanup EXIT
+failed=0
+fail() { echo "FAIL: $*"; failed=1; }
+json() { python3 -c "import json,sys; d=json.load(open(sys.argv[1])); print($2)" "$1"; }
+lines() { if [ -f "$1" ]; then wc -l <"$1"; else echo 0; fi; }
+
+# A 2-node loopback wall on free ports, with a data folder beside it.
+read -r ev rec < <(python3 -c '
+import socket
+s = [socket.socket() for _ in range(2)]
+for x in s: x.bind(("127.0.0.1", 0))
+print(*[x.getsockname()[1] for x in s])')
+mkdir -p "$tmp/data" "$tmp/elsewhere"
+wall_file() {  # FILE HEAD_BIND NODE_BIND
+  cat >"$1" <<EOF
+{"name": "run-cli", "wall": {"width": 120, "height": 48},
+ "head": {"host": "$2", "bind": "$2", "event_port": $ev, "record_port": $rec},
+ "timeouts": {"node_lost_ms": 10000, "heartbeat_ms": 200},
+ "data_dirs": ["data"],
+ "nodes": [
+  {"id": "a", "host": "127.0.0.1", "bind": "$3", "tile": [0, 0, 64, 48], "blend": {"right": 8}},
+  {"id": "b", "host": "127.0.0.1", "bind": "$3", "tile": [56, 0, 64, 48], "blend": {"left": 8}}]}
+EOF
+}
+wall="$tmp/wall.json"
+wall_file "$wall" 127.0.0.1 127.0.0.1
+script() {  # FILE VOLUME FRAMES
+  cat >"$1" <<EOF
+{"volume": "$2", "transfer_function": "grey", "camera": "orbit:20,10",
+ "steps": [{"name": "s", "frames": $3}]}
+EOF
+}
+script "$tmp/short.json" "sphere:16" 3
+head -c 4096 /dev/zero | tr '\0' '\200' >"$tmp/data/cube.raw"
+echo '{"dims": [16, 16, 16], "type": "uint8"}' >"$tmp/data/cube.raw.json"
+cp "$tmp/data/cube.raw" "$tmp/data/cube.raw.json" "$tmp/elsewhere/"
+
+echo "== a: no daemon up"
+t0=$SECONDS
+out=$("$head_bin" run --wall "$wall" --script "$tmp/short.json" --out "$tmp/a" --join-timeout 2 2>&1); rc=$?
+[ $rc = 1 ] || fail "a: exit $rc, expected 1"
+[ $((SECONDS - t0)) -le 15 ] || fail "a: took $((SECONDS - t0)) s"
+grep -q "node(s) a, b never joined" <<<"$out" || fail "a: the nodes that never joined are not named: $out"
+grep -q "launch-wall.sh" <<<"$out" || fail "a: no hint how to start them"
+[ "$(json "$tmp/a/summary.json" 'd["never_joined"]')" = "['a', 'b']" ] || fail "a: summary.json never_joined"
+
+echo "== b: --local, then the same --out again"
+"$head_bin" run --wall "$wall" --script "$tmp/short.json" --out "$tmp/b" --local >"$tmp/b.log" 2>&1 \
+  || { cat "$tmp/b.log"; fail "b: first run exit $?"; }
+[ "$(lines "$tmp/b/metrics.jsonl")" = 6 ] || fail "b: expected 6 records"
+out=$("$head_bin" run --wall "$wall" --script "$tmp/short.json" --out "$tmp/b" --local 2>&1); rc=$?
+[ $rc = 2 ] || fail "b: second run into the same --out: exit $rc, expected 2"
+grep -q "holds an earlier run" <<<"$out" || fail "b: message: $out"
+[ "$(lines "$tmp/b/metrics.jsonl")" = 6 ] || fail "b: the earlier records were touched"
+script "$tmp/two.json" "sphere:16" 2
+"$head_bin" run --wall "$wall" --script "$tmp/two.json" --out "$tmp/b" --local --overwrite >"$tmp/b2.log" 2>&1 \
+  || { cat "$tmp/b2.log"; fail "b: --overwrite run exit $?"; }
+[ "$(lines "$tmp/b/metrics.jsonl")" = 4 ] || fail "b: --overwrite should leave only the new run's 4 records"
+[ "$(json "$tmp/b/summary.json" 'd["frames"]')" = 2 ] || fail "b: summary.json is not the new run's"
+
+echo "== c: SIGTERM mid-run"
+script "$tmp/long.json" "sphere:16" 400
+"$head_bin" run --wall "$wall" --script "$tmp/long.json" --out "$tmp/c" --local >"$tmp/c.log" 2>&1 &
+run_pid=$!
+pids+=("$run_pid")
+for _ in $(seq 600); do [ "$(lines "$tmp/c/metrics.jsonl")" -ge 4 ] && break; sleep 0.1; done
+[ "$(lines "$tmp/c/metrics.jsonl")" -ge 4 ] || fail "c: no records after 60 s"
+kill -TERM "$run_pid"
+t0=$SECONDS
+wait "$run_pid"; rc=$?
+[ $rc = 143 ] || { cat "$tmp/c.log"; fail "c: exit $rc, expected 143"; }
+[ $((SECONDS - t0)) -le 15 ] || fail "c: took $((SECONDS - t0)) s to stop"
+[ "$(json "$tmp/c/summary.json" 'd["interrupted"]')" = SIGTERM ] || fail "c: summary.json does not say SIGTERM"
+frames=$(json "$tmp/c/summary.json" 'd["frames"]')
+[ "$frames" -lt 400 ] || fail "c: all frames ran"
+missing=$(json "$tmp/c/summary.json" 'd["records_missing"]')
+[ "$(lines "$tmp/c/metrics.jsonl")" = $((2 * frames - missing)) ] || fail "c: metrics.jsonl disagrees with the summary"
+[ "$missing" = 0 ] || echo "   (c: $missing records of the last frame did not arrive within the short drain)"
+grep -q "stopped by SIGTERM after" "$tmp/c.log" || fail "c: no stop line"
+
+echo "== d: volume paths"
+(cd "$tmp" && script rel.json "data/cube.raw" 1 && "$head_bin" run --wall wall.json --script rel.json --out d --local) \
+  >"$tmp/d.log" 2>&1 || { cat "$tmp/d.log"; fail "d: a relative path in the data folder did not render"; }
+[ "$(json "$tmp/d/summary.json" 'd["volume"]')" = "$tmp/data/cube.raw" ] || fail "d: the volume is not sent as an absolute path"
+script "$tmp/outside.json" "$tmp/elsewhere/cube.raw" 1
+out=$("$head_bin" run --wall "$wall" --script "$tmp/outside.json" --out "$tmp/d2" --local 2>&1); rc=$?
+[ $rc = 2 ] || fail "d: a file outside data_dirs: exit $rc, expected 2"
+grep -q "outside the data folders" <<<"$out" || fail "d: message: $out"
+[ ! -e "$tmp/d2/logs" ] || fail "d: daemons were started for a refused volume"
+
+echo "== e: beyond loopback without keys"
+wall_file "$tmp/remote.json" 10.254.254.254 127.0.0.1
+out=$("$head_bin" run --wall "$tmp/remote.json" --script "$tmp/short.json" --out "$tmp/e" 2>&1); rc=$?
+[ $rc = 2 ] || fail "e: run exit $rc, expected 2"
+grep -q "beyond loopback" <<<"$out" && grep -q -- "--insecure" <<<"$out" || fail "e: run message: $out"
+out=$("$display" serve --wall "$tmp/remote.json" --node a 2>&1); rc=$?
+[ $rc = 2 ] || fail "e: serve exit $rc, expected 2"
+grep -q "beyond loopback" <<<"$out" || fail "e: serve message: $out"
+out=$("$head_bin" run --wall "$tmp/remote.json" --script "$tmp/short.json" --out "$tmp/e2" --insecure --join-timeout 1 2>&1); rc=$?
+grep -q "beyond loopback" <<<"$out" && fail "e: --insecure still refused: $out"
+grep -q "cannot bind" <<<"$out" || fail "e: with --insecure the head should get as far as binding: $out"
+
+echo "== f: serve's bind address and SIGTERM"
+wall_file "$tmp/badbind.json" 127.0.0.1 10.254.254.253
+t0=$SECONDS
+out=$("$display" serve --wall "$tmp/badbind.json" --node a --insecure 2>&1); rc=$?
+[ $rc = 2 ] || fail "f: serve on a foreign address: exit $rc, expected 2"
+grep -q "is not an address of this host" <<<"$out" || fail "f: message: $out"
+[ $((SECONDS - t0)) -le 5 ] || fail "f: took $((SECONDS - t0)) s"
+"$display" serve --wall "$wall" --node a >"$tmp/f.log" 2>&1 &
+serve_pid=$!
+pids+=("$serve_pid")
+for _ in $(seq 300); do grep -q "\] tile " "$tmp/f.log" && break; sleep 0.1; done
+grep -q "\] tile " "$tmp/f.log" || fail "f: the daemon did not come up"
+kill -TERM "$serve_pid"
+t_stop=$(date +%s.%N)
+wait "$serve_pid"; rc=$?
+took=$(python3 -c "import time; print(round(time.time() - $t_stop, 2))")
+[ $rc = 0 ] || fail "f: SIGTERM exit $rc, expected 0"
+python3 -c "import sys; sys.exit(0 if $took < 2.0 else 1)" || fail "f: SIGTERM took $took s"
+grep -q "stopped by signal" "$tmp/f.log" || fail "f: no 'stopped by signal'"
+grep -q "Interrupted system call" "$tmp/f.log" && fail "f: 'Interrupted system call'"
+echo "   (serve stopped $took s after SIGTERM)"
+
+[ $failed = 0 ] && echo "run-cli: all cases passed"
+exit $failed
