@@ -223,16 +223,24 @@ compare_walls() {
   echo "$1: wall.png equals the loopback run's (PSNR inf)"
 }
 
-# A case without keys goes here once the programs take --insecure for walls
-# beyond loopback (run_wall passes its extra flags to the head and daemons):
-#   case_netns_insecure() {
-#     run_wall netns-insecure "$work/netns.json" "$ns_head" "${ns_nodes[0]}" "${ns_nodes[1]}" --insecure
-#     compare_walls netns-insecure
-#   }
+# Without keys: refused by the head and the daemons (exit 2, naming the
+# address), then run as the user asked with --insecure.
+case_netns_insecure() {
+  local out rc
+  out=$(ip netns exec "$ns_head" "$head_bin" run --wall "$work/netns.json" --script "$work/session.json" \
+        --out "$work/refused" 2>&1); rc=$?
+  [ $rc = 2 ] || fail "netns-insecure: the head ran a wall beyond loopback without keys (exit $rc)"
+  grep -q "beyond loopback" <<<"$out" || fail "netns-insecure: head message: $out"
+  out=$(ip netns exec "${ns_nodes[0]}" "$display_bin" serve --wall "$work/netns.json" --node 0 2>&1); rc=$?
+  [ $rc = 2 ] || fail "netns-insecure: a daemon served a wall beyond loopback without keys (exit $rc)"
+  run_wall netns-insecure "$work/netns.json" "$ns_head" "${ns_nodes[0]}" "${ns_nodes[1]}" --insecure
+  compare_walls netns-insecure
+}
 
 start=$SECONDS
 case_loopback
 case_netns_curve
+case_netns_insecure
 echo "netns wall test: $((SECONDS - start)) s"
 [ $failed = 0 ] && echo "PASS: multi-host (netns) wall" || echo "FAIL: multi-host (netns) wall"
 exit $failed
