@@ -488,6 +488,14 @@ Status check_volume_allowed(const WallConfig& config, std::string_view spec) {
                     dirs + "): add its folder to data_dirs in the wall file");
 }
 
+Result<std::string> volume_spec_for_wall(const WallConfig& config, const std::string& spec) {
+  if (is_procedural_spec(spec)) return spec;
+  std::error_code ec;
+  const std::string path = std::filesystem::absolute(spec, ec).lexically_normal().string();
+  if (auto s = check_volume_allowed(config, path); !s) return s.error();
+  return path;
+}
+
 Result<std::size_t> find_node(const WallConfig& config, std::string_view id) {
   std::string ids;
   for (std::size_t i = 0; i < config.nodes.size(); ++i) {

@@ -113,6 +113,9 @@ bool is_procedural_spec(std::string_view spec);
 // a file only when its canonical path lies inside one of `data_dirs`. The
 // error does not say whether the file exists.
 Status check_volume_allowed(const WallConfig& config, std::string_view spec);
+// What a head sends its daemons for `spec`: a file as an absolute path (the
+// daemons may run in another folder than the head), checked as above.
+Result<std::string> volume_spec_for_wall(const WallConfig& config, const std::string& spec);
 
 // Node ids are topics and file names: 1..64 of [A-Za-z0-9._-], not "all".
 bool is_valid_node_id(std::string_view id);

@@ -1,6 +1,10 @@
 // voltune-display: the display-node program. `render` draws one frame
 // headless, `bench` measures the effects, `serve` is the wall daemon;
 // `export-volume` writes a volume as raw + sidecar, `compare` scores two PNGs.
+#include <exception>
+#include <iostream>
+#include <new>
+
 #include <CLI/CLI.hpp>
 
 #include "display/bench_command.hpp"
@@ -30,10 +34,20 @@ int main(int argc, char** argv) {
     app.exit(e);
     return 2;  // every bad flag or value is bad input
   }
-  if (render_cmd->parsed()) return voltune::run_render_command(render);
-  if (bench_cmd->parsed()) return voltune::run_bench_command(bench);
-  if (serve_cmd->parsed()) return voltune::run_serve_command(serve);
-  if (export_volume_cmd->parsed()) return voltune::run_export_volume_command(export_volume);
-  if (compare_cmd->parsed()) return voltune::run_compare_command(compare);
+  // The commands report expected failures themselves; this is the net under
+  // them, so nothing ends in an abort (e.g. out of memory on a valid volume).
+  try {
+    if (render_cmd->parsed()) return voltune::run_render_command(render);
+    if (bench_cmd->parsed()) return voltune::run_bench_command(bench);
+    if (serve_cmd->parsed()) return voltune::run_serve_command(serve);
+    if (export_volume_cmd->parsed()) return voltune::run_export_volume_command(export_volume);
+    if (compare_cmd->parsed()) return voltune::run_compare_command(compare);
+  } catch (const std::bad_alloc&) {
+    std::cerr << "voltune-display: out of memory\n";
+    return 1;
+  } catch (const std::exception& e) {
+    std::cerr << "voltune-display: unexpected error: " << e.what() << "\n";
+    return 1;
+  }
   return 2;
 }

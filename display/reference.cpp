@@ -7,6 +7,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "common/strict_json.hpp"
+
 namespace voltune {
 
 namespace {
@@ -90,9 +92,9 @@ std::optional<Reference> ReferenceCache::find(const std::string& key, const Tile
   const std::filesystem::path meta = std::filesystem::path(disk_dir_) / (key + ".json");
   if (!std::filesystem::exists(png) || !std::filesystem::exists(meta)) return std::nullopt;
   auto image = read_png(png.string());
-  std::ifstream in(meta);
-  const auto j = nlohmann::json::parse(in, nullptr, false);
-  if (!image || j.is_discarded() || !j.contains("render_ms") || !j["render_ms"].is_number() ||
+  const auto parsed = read_json_file(meta.string());
+  const nlohmann::json j = parsed ? *parsed : nlohmann::json();
+  if (!image || !j.is_object() || !j.contains("render_ms") || !j["render_ms"].is_number() ||
       image->width != view.tile.width || image->height != view.tile.height) {
     return std::nullopt;  // a damaged entry is rendered again and overwritten
   }

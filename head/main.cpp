@@ -1,6 +1,8 @@
 // voltune-head: the head node. `run` drives a batch session on the wall;
 // `export-csv` turns JSON Lines records into CSV.
+#include <exception>
 #include <iostream>
+#include <new>
 
 #include <CLI/CLI.hpp>
 
@@ -13,7 +15,27 @@
 #include "head/sweep_command.hpp"
 #include "head/tune_command.hpp"
 
+namespace {
+int run_main(int argc, char** argv);
+}  // namespace
+
+// The commands report expected failures themselves; this is the net under
+// them, so nothing ends in an abort.
 int main(int argc, char** argv) {
+  try {
+    return run_main(argc, argv);
+  } catch (const std::bad_alloc&) {
+    std::cerr << "voltune-head: out of memory\n";
+    return 1;
+  } catch (const std::exception& e) {
+    std::cerr << "voltune-head: unexpected error: " << e.what() << "\n";
+    return 1;
+  }
+}
+
+namespace {
+
+int run_main(int argc, char** argv) {
   CLI::App app{"voltune-head: drives the display daemons of a powerwall and collects their metrics"};
   bool demo = false;
   std::string demo_out = "out/demo";
@@ -77,3 +99,5 @@ int main(int argc, char** argv) {
   std::cerr << app.help();
   return 2;
 }
+
+}  // namespace

@@ -107,17 +107,6 @@ Status prepare_out_dir(const std::string& dir, bool overwrite) {
   return ok_status();
 }
 
-// A file volume as an absolute path: the daemons may run in another folder
-// than this head. Checked against the wall's data folders here too, so the
-// error comes before any node is asked.
-Result<std::string> volume_for_wall(const WallConfig& wall, const std::string& spec) {
-  if (is_procedural_spec(spec)) return spec;
-  std::error_code ec;
-  const std::string path = std::filesystem::absolute(spec, ec).lexically_normal().string();
-  if (auto s = check_volume_allowed(wall, path); !s) return s.error();
-  return path;
-}
-
 struct StepStats {
   std::string name;
   std::uint32_t frames = 0;             // asked for in the script
@@ -200,7 +189,8 @@ int run_session(const WallConfig& wall, const SessionScript& script_in, const Ru
     std::cerr << "voltune-head run: " << s.error().message << "\n";
     return 2;
   }
-  auto spec = volume_for_wall(wall, script.volume);
+  // Checked against the wall's data folders here, before any node is asked.
+  auto spec = volume_spec_for_wall(wall, script.volume);
   if (!spec) {
     std::cerr << "voltune-head run: " << spec.error().message << "\n";
     return 2;

@@ -9,6 +9,9 @@ namespace voltune::sweep {
 Result<std::unique_ptr<WallRun>> WallRun::start(const WallConfig& wall, const WallRunOptions& options,
                                                 const std::string& jsonl, WallScene scene,
                                                 std::function<void(const std::string&)> log) {
+  auto volume = volume_spec_for_wall(wall, scene.volume);  // before any node is asked
+  if (!volume) return volume.error();
+  scene.volume = *volume;
   std::unique_ptr<WallRun> run(new WallRun());
   run->options_ = options;
   run->log_ = std::move(log);

@@ -6,6 +6,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "common/strict_json.hpp"
+
 namespace voltune::gui {
 
 const Bookmark& Bookmarks::save(std::string name, const CameraPose& pose) {
@@ -90,15 +92,10 @@ Result<Bookmarks> Bookmarks::from_json(const nlohmann::json& j, const std::strin
 }
 
 Result<Bookmarks> Bookmarks::load(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) return Bookmarks{};
-  nlohmann::json j;
-  try {
-    in >> j;
-  } catch (const nlohmann::json::exception& e) {
-    return make_error(path + ": not JSON (" + e.what() + ")");
-  }
-  return from_json(j, path);
+  if (path_missing(path)) return Bookmarks{};  // none saved yet
+  auto j = read_json_file(path);
+  if (!j) return j.error();
+  return from_json(*j, path);
 }
 
 Status Bookmarks::write(const std::string& path) const {

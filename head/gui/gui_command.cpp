@@ -115,16 +115,12 @@ int run_gui_command(const GuiOptions& o) {
     std::cerr << "voltune-head gui: " << size.error().message << "\n";
     return 2;
   }
-  std::string volume_spec = o.volume.empty() ? kDefaultVolume : o.volume;
-  if (!is_procedural_spec(volume_spec)) {
-    // The daemons may run in another folder: they get the absolute path.
-    std::error_code ec;
-    volume_spec = std::filesystem::absolute(volume_spec, ec).lexically_normal().string();
-  }
-  if (auto s = check_volume_allowed(*wall, volume_spec); !s) {
-    std::cerr << "voltune-head gui: --volume: " << s.error().message << "\n";
+  auto allowed = volume_spec_for_wall(*wall, o.volume.empty() ? kDefaultVolume : o.volume);
+  if (!allowed) {
+    std::cerr << "voltune-head gui: --volume: " << allowed.error().message << "\n";
     return 2;
   }
+  const std::string volume_spec = *allowed;
   const std::string tf_name = o.tf.empty() ? default_preset_for(volume_spec) : o.tf;
   auto tf = load_transfer_function(tf_name);
   if (!tf) {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <fstream>
 
+#include "common/strict_json.hpp"
 #include "common/transfer_function.hpp"
 #include "head/pcp_axes.hpp"
 
@@ -118,15 +119,9 @@ Result<std::vector<GuiAction>> gui_script_from_json(const nlohmann::json& j, con
 }
 
 Result<std::vector<GuiAction>> load_gui_script(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) return make_error(path + ": cannot open the GUI script");
-  nlohmann::json j;
-  try {
-    in >> j;
-  } catch (const nlohmann::json::exception& e) {
-    return make_error(path + ": not JSON (" + e.what() + ")");
-  }
-  return gui_script_from_json(j, path);
+  auto j = read_json_file(path);  // a directory, duplicate keys, deep nesting: refused
+  if (!j) return j.error();
+  return gui_script_from_json(*j, path);
 }
 
 }  // namespace voltune::gui
