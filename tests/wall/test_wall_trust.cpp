@@ -236,7 +236,7 @@ TEST_CASE("A node that heartbeats but never answers fails the frame after frame_
   CHECK(session->nodes()[0].times_lost == 1);
 }
 
-TEST_CASE("What a second connection says in a live node's name is refused; records and names stay true",
+TEST_CASE("What a second connection says in a live node's name is refused, and records and names stay true",
           "[wall][trust]") {
   TestWall w(2, 64, 48, 8);
   w.start_daemons();
