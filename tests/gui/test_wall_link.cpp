@@ -19,9 +19,12 @@
 #include "head/gui/wall_link.hpp"
 #include "common/transfer_function.hpp"
 #include "head/session_script.hpp"
+#include "tests/wall/fake_peers.hpp"
 
 using namespace voltune;
 using namespace voltune::gui;
+using voltune::test::FakeNode;
+using voltune::test::of_type;
 using Clock = std::chrono::steady_clock;
 
 namespace {
@@ -53,42 +56,6 @@ WallConfig one_node_wall() {
   return *w;
 }
 
-// Just enough of a display daemon: hello, heartbeats, and whatever the test sends.
-class FakeNode {
- public:
-  explicit FakeNode(const WallConfig& wall) : sub_(ctx_, zmq::socket_type::sub), push_(ctx_, zmq::socket_type::dealer) {
-    sub_.set(zmq::sockopt::subscribe, "all");
-    sub_.set(zmq::sockopt::subscribe, "n0");
-    sub_.connect("tcp://127.0.0.1:" + std::to_string(wall.head.event_port));
-    push_.connect("tcp://127.0.0.1:" + std::to_string(wall.head.record_port));
-  }
-  void send(protocol::AnyMessage body) {
-    const std::string bytes = protocol::encode({++seq_, std::move(body)});
-    push_.send(zmq::buffer(bytes), zmq::send_flags::none);
-  }
-  // Every event received so far (topic filtered as a daemon does).
-  std::vector<protocol::AnyMessage> receive() {
-    std::vector<protocol::AnyMessage> out;
-    while (true) {
-      zmq::message_t topic, body;
-      if (!sub_.recv(topic, zmq::recv_flags::dontwait)) break;
-      if (!sub_.recv(body, zmq::recv_flags::dontwait)) break;
-      if (!protocol::topic_addresses(topic.to_string_view(), "n0")) continue;
-      auto m = protocol::parse_message(body.to_string_view(), "head", protocol::Channel::Events);
-      const std::string why = m.ok() ? std::string() : m.error().message;
-      INFO(why);
-      REQUIRE(m.ok());
-      out.push_back(m->body);
-    }
-    return out;
-  }
-
- private:
-  zmq::context_t ctx_{1};
-  zmq::socket_t sub_, push_;
-  std::uint64_t seq_ = 0;
-};
-
 // Runs the GUI side until `done` holds (or the timeout), receiving on the fake node each time.
 template <class F>
 bool pump_until(WallLink& link, FakeNode& node, std::vector<protocol::AnyMessage>& seen, F done,
@@ -101,15 +68,6 @@ bool pump_until(WallLink& link, FakeNode& node, std::vector<protocol::AnyMessage
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }
   return false;
-}
-
-template <class T>
-std::vector<T> of_type(const std::vector<protocol::AnyMessage>& ms) {
-  std::vector<T> out;
-  for (const auto& m : ms) {
-    if (const T* t = std::get_if<T>(&m)) out.push_back(*t);
-  }
-  return out;
 }
 
 }  // namespace
@@ -125,7 +83,7 @@ TEST_CASE("Input during a frame is coalesced into one state for the next frame, 
   auto opened = WallLink::open(wall, initial, model, 64);
   REQUIRE(opened);
   WallLink& link = **opened;
-  FakeNode node(wall);
+  FakeNode node(wall, "n0");
   std::vector<protocol::AnyMessage> seen;
 
   // Join: hello until welcomed (a daemon repeats it: PUB drops what goes out
