@@ -52,6 +52,7 @@ file(GLOB test_head_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/head/
 add_executable(test_head ${test_head_sources})
 target_link_libraries(test_head PRIVATE voltune_head_model voltune_catch_main voltune_warnings)
 target_link_libraries(test_head PRIVATE voltune_head_sweep)  # test_sweep*, test_pareto*, test_tuner*
+target_compile_definitions(test_head PRIVATE VOLTUNE_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 catch_discover_tests(test_head EXTRA_ARGS -w NoTests PROPERTIES TIMEOUT 120)
 
 # Multi-process tests over loopback: display daemons as child processes and a
