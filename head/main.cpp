@@ -7,13 +7,13 @@
 #include <CLI/CLI.hpp>
 
 #include "common/record_store.hpp"
-#include "head/demo.hpp"
+#include "head/wall/demo.hpp"
 #include "head/gui/gui_command.hpp"
-#include "head/keygen_command.hpp"
-#include "head/lock_bench.hpp"
-#include "head/run_command.hpp"
-#include "head/sweep_command.hpp"
-#include "head/tune_command.hpp"
+#include "head/wall/keygen_command.hpp"
+#include "head/wall/lock_bench.hpp"
+#include "head/wall/run_command.hpp"
+#include "head/study/sweep_command.hpp"
+#include "head/study/tune_command.hpp"
 
 namespace {
 int run_main(int argc, char** argv);

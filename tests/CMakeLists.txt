@@ -50,8 +50,8 @@ endif()
 # Tests of head/ without a window.
 file(GLOB test_head_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/head/*.cpp")
 add_executable(test_head ${test_head_sources})
-target_link_libraries(test_head PRIVATE voltune_head_model voltune_catch_main voltune_warnings)
-target_link_libraries(test_head PRIVATE voltune_head_sweep)  # test_sweep*, test_pareto*, test_tuner*
+target_link_libraries(test_head PRIVATE voltune_head_pcp voltune_catch_main voltune_warnings)
+target_link_libraries(test_head PRIVATE voltune_head_study)  # test_sweep*, test_pareto*, test_tuner*
 target_compile_definitions(test_head PRIVATE VOLTUNE_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 catch_discover_tests(test_head EXTRA_ARGS -w NoTests PROPERTIES TIMEOUT 120)
 
@@ -59,7 +59,7 @@ catch_discover_tests(test_head EXTRA_ARGS -w NoTests PROPERTIES TIMEOUT 120)
 # head session in the test (tag [wall]).
 file(GLOB test_wall_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/wall/*.cpp")
 add_executable(test_wall ${test_wall_sources})
-target_link_libraries(test_wall PRIVATE voltune_head_session voltune_display voltune_catch_main voltune_warnings)
+target_link_libraries(test_wall PRIVATE voltune_head_wall voltune_display voltune_catch_main voltune_warnings)
 catch_discover_tests(test_wall EXTRA_ARGS -w NoTests PROPERTIES TIMEOUT 300 LABELS wall
                      ENVIRONMENT "VOLTUNE_DISPLAY=$<TARGET_FILE:voltune-display>")
 
@@ -104,7 +104,7 @@ set(voltune_probe_sources
   common/camera.cpp common/jet_volume.cpp common/metaimage_loader.cpp common/nrrd_loader.cpp
   common/procedural_volumes.cpp common/raw_loader.cpp common/render_params.cpp common/strict_json.cpp
   common/text_values.cpp common/transfer_function.cpp common/volume.cpp common/volume_detail.cpp
-  common/volume_io.cpp common/wall_config.cpp head/session_script.cpp head/sweep_views.cpp)
+  common/volume_io.cpp common/wall_config.cpp head/wall/session_script.cpp head/study/sweep_views.cpp)
 list(TRANSFORM voltune_probe_sources PREPEND "${PROJECT_SOURCE_DIR}/")
 add_executable(probe_loaders probe/probe_loaders.cpp ${voltune_probe_sources})
 target_include_directories(probe_loaders PRIVATE "${PROJECT_SOURCE_DIR}")

@@ -7,7 +7,7 @@
 #include <glm/vec3.hpp>
 
 #include "common/camera.hpp"
-#include "head/session_script.hpp"
+#include "head/wall/session_script.hpp"
 
 namespace voltune::gui {
 

@@ -21,7 +21,7 @@
 #include "head/gui/gui_app.hpp"
 #include "head/gui/gui_renderer.hpp"
 #include "head/gui/gui_script.hpp"
-#include "head/local_wall.hpp"
+#include "head/wall/local_wall.hpp"
 
 namespace voltune::gui {
 

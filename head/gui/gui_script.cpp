@@ -5,7 +5,7 @@
 
 #include "common/strict_json.hpp"
 #include "common/transfer_function.hpp"
-#include "head/pcp_axes.hpp"
+#include "head/pcp/axes.hpp"
 
 namespace voltune::gui {
 

@@ -21,7 +21,7 @@
 #include <nlohmann/json.hpp>
 
 #include "common/result.hpp"
-#include "head/session_script.hpp"
+#include "head/wall/session_script.hpp"
 
 namespace voltune::gui {
 

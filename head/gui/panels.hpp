@@ -9,7 +9,7 @@
 #include "common/render_params.hpp"
 #include "head/gui/bookmarks.hpp"
 #include "head/gui/wall_link.hpp"
-#include "head/pcp_model.hpp"
+#include "head/pcp/model.hpp"
 
 namespace voltune::gui {
 

@@ -16,7 +16,7 @@
 #include <imgui.h>
 
 #include "head/gui/gui_renderer.hpp"
-#include "head/pcp_model.hpp"
+#include "head/pcp/model.hpp"
 
 namespace voltune::gui {
 

@@ -4,7 +4,7 @@
 #include <cstdio>
 
 #include "head/gui/pcp_view.hpp"
-#include "head/pcp_colour.hpp"
+#include "head/pcp/colour.hpp"
 
 namespace voltune::gui {
 

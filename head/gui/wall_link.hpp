@@ -28,8 +28,8 @@
 #include "common/result.hpp"
 #include "common/wall_config.hpp"
 #include "head/gui/preview_canvas.hpp"
-#include "head/pcp_model.hpp"
-#include "head/wall_session.hpp"
+#include "head/pcp/model.hpp"
+#include "head/wall/session.hpp"
 
 namespace voltune::gui {
 

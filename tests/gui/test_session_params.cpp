@@ -3,7 +3,7 @@
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
-#include "head/session_script.hpp"
+#include "head/wall/session_script.hpp"
 
 using namespace voltune;
 

@@ -18,7 +18,7 @@
 
 #include "head/gui/wall_link.hpp"
 #include "common/transfer_function.hpp"
-#include "head/session_script.hpp"
+#include "head/wall/session_script.hpp"
 #include "tests/wall/fake_peers.hpp"
 
 using namespace voltune;

@@ -7,7 +7,7 @@
 #include <random>
 #include <vector>
 
-#include "head/pareto.hpp"
+#include "head/study/pareto.hpp"
 
 using namespace voltune;
 

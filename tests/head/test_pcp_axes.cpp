@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "head/pcp_model.hpp"
+#include "head/pcp/model.hpp"
 #include "pcp_test_util.hpp"
 
 using namespace voltune;

@@ -15,10 +15,10 @@
 #include <nlohmann/json.hpp>
 
 #include "common/record_store.hpp"
-#include "head/sweep_data.hpp"
-#include "head/sweep_grid.hpp"
-#include "head/sweep_progress.hpp"
-#include "head/sweep_views.hpp"
+#include "head/study/sweep_data.hpp"
+#include "head/study/sweep_grid.hpp"
+#include "head/study/sweep_progress.hpp"
+#include "head/study/sweep_views.hpp"
 
 using namespace voltune;
 using namespace voltune::sweep;

@@ -7,8 +7,8 @@
 #include <sstream>
 
 #include "common/record_store.hpp"
-#include "head/sweep_data.hpp"
-#include "head/sweep_views.hpp"
+#include "head/study/sweep_data.hpp"
+#include "head/study/sweep_views.hpp"
 
 using namespace voltune;
 using namespace voltune::sweep;

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "head/tuner.hpp"
+#include "head/study/tuner.hpp"
 
 using namespace voltune;
 using namespace voltune::tune;

@@ -36,8 +36,8 @@
 #include "common/volume_io.hpp"
 #include "common/wall_config.hpp"
 #ifdef VOLTUNE_PROBE_HEAD
-#include "head/session_script.hpp"
-#include "head/sweep_views.hpp"
+#include "head/wall/session_script.hpp"
+#include "head/study/sweep_views.hpp"
 #endif
 
 namespace voltune::probe {

@@ -13,7 +13,7 @@
 
 #include "common/protocol.hpp"
 #include "common/wall_config.hpp"
-#include "head/wall_session.hpp"
+#include "head/wall/session.hpp"
 
 namespace voltune::test {
 

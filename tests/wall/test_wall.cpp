@@ -12,7 +12,7 @@
 #include "common/volume_io.hpp"
 #include "display/gpu_context.hpp"
 #include "display/raycaster.hpp"
-#include "head/wall_image.hpp"
+#include "head/wall/image.hpp"
 #include "tests/wall/wall_fixture.hpp"
 
 using namespace voltune;

@@ -12,8 +12,8 @@
 
 #include "common/protocol.hpp"
 #include "common/wall_config.hpp"
-#include "head/local_wall.hpp"
-#include "head/wall_session.hpp"
+#include "head/wall/local_wall.hpp"
+#include "head/wall/session.hpp"
 
 namespace voltune::test {
 

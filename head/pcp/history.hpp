@@ -1,0 +1,95 @@
+#pragma once
+// The bounded history behind the parallel-coordinates plot: the newest N
+// frames of each node, with every axis value extracted once when the record
+// arrives, and the lines drawn from it, per node or aggregated over the wall.
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <span>
+#include <vector>
+
+#include "common/metric_record.hpp"
+#include "common/render_params.hpp"
+#include "head/pcp/axes.hpp"
+
+namespace voltune::pcp {
+
+inline constexpr std::size_t kNoNode = std::numeric_limits<std::size_t>::max();
+inline constexpr std::size_t kDefaultHistoryFrames = 20;
+
+// One record, reduced to what the plot needs.
+struct HistoryEntry {
+  std::size_t node = 0;           // index in the model's node order
+  std::uint64_t frame_id = 0;
+  AxisValues values{};            // NaN where absent
+  RenderParams params;
+  double ert_rays = kMissing;     // for recomputing ert_percent over the wall
+  std::uint64_t tile_pixels = 0;  // record.view.tile width * height; 0 = unknown
+};
+HistoryEntry make_entry(const MetricRecord& record, std::size_t node_index);
+
+// One poly-line: a node's frame, or a frame of the whole wall.
+struct PcpLine {
+  std::size_t node = kNoNode;  // kNoNode for a wall (global) line
+  std::uint64_t frame_id = 0;
+  AxisValues values{};
+  RenderParams params;          // a wall line: those of its first node (in node order)
+  bool mixed = false;           // a wall line whose nodes' parameters disagreed
+  std::size_t node_count = 1;   // records it combines
+};
+
+// The wall line of one frame from its nodes' entries (same frame_id, given in
+// node order, at least one):
+//   time_ms, frame_ms: max (the slowest node sets the wall's frame time);
+//   samples, non_empty, rays, td, iterations: sums;
+//   ert_percent: 100 * sum(ert_rays) / sum(rays) when every entry has both
+//     (0 when no rays), else the mean of those that have it;
+//   psnr: from the pooled mean squared error, mse_i = 255^2 / 10^(psnr_i / 10),
+//     weighted by tile pixels when every tile's size is known, else equally;
+//     +inf only when every tile is +inf;
+//   mssim, ssim: mean weighted the same way (area-weighted);
+//   util: mean; frame: the frame id; node: absent (Missing band);
+//   parameters: the first entry's, `mixed` when any entry differs.
+// A metric absent from some entries is combined over those that have it, and
+// absent when none has it.
+PcpLine aggregate_frame(std::span<const HistoryEntry* const> entries);
+
+enum class AddOutcome { Inserted, Replaced, DroppedOld };
+
+class PcpHistory {
+ public:
+  explicit PcpHistory(std::size_t frames = kDefaultHistoryFrames);
+
+  // Keeps the `frames()` entries with the largest frame ids per node. An
+  // entry older than all of a full node's entries is dropped (counted); one
+  // with a frame id the node already has replaces it (counted).
+  AddOutcome add(const HistoryEntry& entry);
+  // n >= 1 (0 is taken as 1); shrinking drops each node's oldest entries.
+  void set_frames(std::size_t n);
+  std::size_t frames() const { return frames_; }
+  // Empties the history and resets the counters.
+  void clear();
+
+  std::uint64_t dropped_old() const { return dropped_old_; }
+  std::uint64_t replaced() const { return replaced_; }
+  std::size_t size() const;  // entries over all nodes
+  // Entries of one node, oldest first (empty for a node without any).
+  std::span<const HistoryEntry> node_entries(std::size_t node) const;
+  std::size_t node_slots() const { return nodes_.size(); }
+
+  // One line per entry, by frame id then node (so newer lines draw on top).
+  std::vector<PcpLine> per_node_lines() const;
+  // One line per frame for the newest `frames()` frame ids, oldest first.
+  std::vector<PcpLine> global_lines() const;
+
+  // Renumbers the nodes: entries of node i become node new_index[i].
+  void renumber_nodes(std::span<const std::size_t> new_index);
+
+ private:
+  std::size_t frames_;
+  std::vector<std::vector<HistoryEntry>> nodes_;  // per node, sorted by frame_id
+  std::uint64_t dropped_old_ = 0;
+  std::uint64_t replaced_ = 0;
+};
+
+}  // namespace voltune::pcp

@@ -1,0 +1,408 @@
+#include "head/wall/run_command.hpp"
+
+#include <csignal>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+
+#include <nlohmann/json.hpp>
+
+#include "common/image.hpp"
+#include "common/record_store.hpp"
+#include "common/statistics.hpp"
+#include "common/volume_io.hpp"
+#include "head/wall/local_wall.hpp"
+#include "head/wall/image.hpp"
+#include "head/wall/session.hpp"
+
+namespace voltune {
+
+CLI::App* add_run_command(CLI::App& app, RunCommandOptions& o) {
+  CLI::App* cmd = app.add_subcommand("run", "Run a batch session on the wall (camera path, parameters, frames)");
+  cmd->add_option("--wall", o.wall, "Wall configuration (JSON)")->required();
+  cmd->add_option("--script", o.script, "Session script (JSON, see docs/wall.md)")->required();
+  cmd->add_option("--out", o.run.out_dir, "Output folder")->capture_default_str();
+  cmd->add_flag("--overwrite", o.run.overwrite, "Replace the files of an earlier run in the output folder");
+  cmd->add_option("--join-timeout", o.join_timeout_s, "Seconds to wait for every node to join")
+      ->capture_default_str()->check(CLI::Range(0.1, 3600.0));
+  cmd->add_flag("--local", o.run.local, "Start the wall's display daemons on this machine for the run");
+  cmd->add_flag("--quit-nodes", o.run.quit_nodes, "Tell the display daemons to exit at the end");
+  cmd->add_flag("--insecure", o.run.insecure,
+                "Run a wall whose sockets go beyond loopback without CURVE keys (docs/wall.md, security)");
+  return cmd;
+}
+
+int run_run_command(const RunCommandOptions& o) {
+  auto wall = load_wall_config(o.wall);
+  if (!wall) {
+    std::cerr << "voltune-head run: " << wall.error().message << "\n";
+    return 2;
+  }
+  auto script = load_session_script(o.script);
+  if (!script) {
+    std::cerr << "voltune-head run: " << script.error().message << "\n";
+    return 2;
+  }
+  RunOptions run = o.run;
+  run.join_timeout = std::chrono::milliseconds(static_cast<long>(o.join_timeout_s * 1000));
+  run.wall_path = o.wall;
+  return run_session(*wall, *script, run);
+}
+
+namespace {
+
+using std::chrono::milliseconds;
+
+volatile std::sig_atomic_t g_stop_signal = 0;
+void on_stop_signal(int signal) { g_stop_signal = signal; }
+
+// SIGINT and SIGTERM end the run in order (the summary says so) instead of
+// killing it mid-write; the previous handlers come back afterwards.
+class StopSignals {
+ public:
+  StopSignals() {
+    g_stop_signal = 0;
+    struct sigaction sa {};
+    sa.sa_handler = on_stop_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, &old_int_);
+    sigaction(SIGTERM, &sa, &old_term_);
+  }
+  ~StopSignals() {
+    sigaction(SIGINT, &old_int_, nullptr);
+    sigaction(SIGTERM, &old_term_, nullptr);
+  }
+  StopSignals(const StopSignals&) = delete;
+  StopSignals& operator=(const StopSignals&) = delete;
+  static int caught() { return g_stop_signal; }
+
+ private:
+  struct sigaction old_int_ {}, old_term_ {};
+};
+
+// The files a run writes into its folder.
+constexpr const char* kRunFiles[] = {"metrics.jsonl", "summary.json", "wall.png"};
+
+Status prepare_out_dir(const std::string& dir, bool overwrite) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (!fs::is_directory(dir, ec)) return make_error("--out " + dir + ": cannot create the folder");
+  std::string earlier;
+  for (const char* name : kRunFiles) {
+    if (fs::exists(fs::path(dir) / name, ec)) earlier += (earlier.empty() ? "" : ", ") + std::string(name);
+  }
+  if (earlier.empty()) return ok_status();
+  if (!overwrite) {
+    return make_error("--out " + dir + " holds an earlier run (" + earlier +
+                      "): choose another folder or pass --overwrite to replace it");
+  }
+  for (const char* name : kRunFiles) {
+    fs::remove(fs::path(dir) / name, ec);
+    if (ec) return make_error("--out " + dir + ": cannot remove " + name + ": " + ec.message());
+  }
+  return ok_status();
+}
+
+struct StepStats {
+  std::string name;
+  std::uint32_t frames = 0;             // asked for in the script
+  std::uint32_t frames_rendered = 0;    // that went out (fewer when the run stopped)
+  std::vector<double> wall_time_ms;     // per frame: slowest node's time_ms
+  std::vector<double> lock_overhead_ms;
+  std::vector<std::string> lost;
+  std::vector<std::string> failed;      // "node (frame N): why"
+  std::vector<MetricRecord> records;
+};
+
+nlohmann::json quality_json(const std::vector<MetricRecord>& records) {
+  // Pool the tiles' squared errors: mse = 255^2 / 10^(psnr / 10) per tile.
+  double sse = 0.0, pixels = 0.0, mssim = 0.0, mssim_area = 0.0;
+  bool any = false;
+  for (const auto& r : records) {
+    if (!r.psnr || !r.mssim) continue;
+    any = true;
+    const double n = static_cast<double>(r.view.tile.width) * r.view.tile.height;
+    const double mse = std::isinf(*r.psnr) ? 0.0 : 255.0 * 255.0 / std::pow(10.0, *r.psnr / 10.0);
+    sse += mse * n;
+    pixels += n;
+    mssim += *r.mssim * n;
+    mssim_area += n;
+  }
+  if (!any) return nullptr;
+  const double mse = sse / pixels;
+  return {{"psnr", mse == 0.0 ? nlohmann::json("inf") : nlohmann::json(10.0 * std::log10(255.0 * 255.0 / mse))},
+          {"mssim", mssim / mssim_area},
+          {"mssim_method", "area-weighted tiles"}};
+}
+
+// request_frame + poll_frame that gives up when a stop signal arrives.
+std::optional<FrameOutcome> run_frame_unless_stopped(WallSession& session, protocol::ImageRequest want,
+                                                     std::uint32_t preview_width) {
+  session.request_frame(want, preview_width);
+  while (StopSignals::caught() == 0) {
+    if (auto out = session.poll_frame(milliseconds(100))) return out;
+  }
+  return std::nullopt;
+}
+
+// Writes next to the final name and renames: a reader never sees half a summary.
+void write_summary(const std::string& dir, const nlohmann::json& summary) {
+  const std::string path = dir + "/summary.json";
+  std::ofstream(path + ".tmp") << summary.dump(2) << "\n";
+  std::error_code ec;
+  std::filesystem::rename(path + ".tmp", path, ec);
+}
+
+// The assembled wall of the last frame, at the script's wall_image width;
+// a wall too large to hold at full size is assembled scaled, tile by tile.
+void write_wall_png(const WallImage& assembled, const SessionScript& script, const std::string& dir,
+                    std::vector<std::string>& events) {
+  if (assembled.tiles_added() == 0) return;
+  ImageRGBA8 image = assembled.image();
+  if (script.wall_image_width && *script.wall_image_width != image.width) {
+    const auto h = std::max<std::uint32_t>(
+        1, static_cast<std::uint32_t>(std::lround(double(image.height) * *script.wall_image_width / image.width)));
+    image = resized(image, *script.wall_image_width, h);
+  }
+  if (auto s = write_png(dir + "/wall.png", image); !s) events.push_back(s.error().message);
+}
+
+std::vector<std::string> not_live(const WallSession& session) {
+  std::vector<std::string> ids;
+  for (const auto& n : session.nodes()) {
+    if (!n.live) ids.push_back(n.id);
+  }
+  return ids;
+}
+
+}  // namespace
+
+int run_session(const WallConfig& wall, const SessionScript& script_in, const RunOptions& options) {
+  StopSignals signals;
+  SessionScript script = script_in;
+  const std::string where = options.wall_path.empty() ? "wall '" + wall.name + "'" : options.wall_path;
+  if (auto s = check_transport_security(wall, options.insecure, where); !s) {
+    std::cerr << "voltune-head run: " << s.error().message << "\n";
+    return 2;
+  }
+  // Checked against the wall's data folders here, before any node is asked.
+  auto spec = volume_spec_for_wall(wall, script.volume);
+  if (!spec) {
+    std::cerr << "voltune-head run: " << spec.error().message << "\n";
+    return 2;
+  }
+  script.volume = *spec;
+  auto volume = load_volume(script.volume);
+  if (!volume) {
+    std::cerr << "voltune-head run: " << volume.error().message << "\n";
+    return 2;
+  }
+  const Box box = centred_box(volume->extent());
+  volume = Volume{};  // only its box was needed
+  if (auto s = prepare_out_dir(options.out_dir, options.overwrite); !s) {
+    std::cerr << "voltune-head run: " << s.error().message << "\n";
+    return 2;
+  }
+  auto writer = RecordWriter::open(options.out_dir + "/metrics.jsonl");
+  if (!writer) {
+    std::cerr << "voltune-head run: " << writer.error().message << "\n";
+    return 2;
+  }
+  std::unique_ptr<LocalWall> local;
+  if (options.local) {
+    LocalWallOptions lo;
+    lo.log_dir = options.out_dir + "/logs";
+    if (options.insecure) lo.extra_args.push_back("--insecure");
+    auto started = LocalWall::start(options.wall_path, wall, lo);
+    if (!started) {
+      std::cerr << "voltune-head run: " << started.error().message << "\n";
+      return 1;
+    }
+    local = std::move(started).value();
+    std::fprintf(stderr, "[voltune-head] started %zu display daemons here (logs in %s)\n", wall.nodes.size(),
+                 lo.log_dir.c_str());
+  }
+
+  StepStats* current = nullptr;
+  std::vector<std::string> events;
+  std::uint64_t write_failures = 0;
+  WallImage assembled(wall.wall_width, wall.wall_height);
+  std::uint64_t image_frame = 0;
+  SessionSinks sinks;
+  sinks.record = [&](const MetricRecord& r) {
+    if (!writer->append(r)) ++write_failures;
+    if (current != nullptr) current->records.push_back(r);
+  };
+  sinks.tile_image = [&](const protocol::TileImage& image) {
+    if (image.kind == protocol::ImageKind::Full && image.frame_id == image_frame) {
+      if (auto s = assembled.add(wall, image); !s) events.push_back(image.node + ": " + s.error().message);
+    }
+  };
+  std::size_t events_logged = 0;
+  sinks.log = [&](const std::string& node, const std::string& event) {
+    std::fprintf(stderr, "[voltune-head] %s: %s\n", node.c_str(), event.c_str());
+    // The summary keeps the first thousand; stderr has them all.
+    if (++events_logged <= 1000) events.push_back(node + ": " + event);
+  };
+  auto opened = WallSession::open(wall, sinks, {options.insecure});
+  if (!opened) {
+    std::cerr << "voltune-head run: " << opened.error().message << "\n";
+    return 1;
+  }
+  WallSession& session = **opened;
+
+  protocol::State state;
+  state.camera = camera_at(script.camera, box);
+  state.params = script.params;
+  state.transfer_function = script.transfer_function;
+  state.volume = script.volume;
+  state.reference_params = script.reference_params;
+  session.set_state(state);
+  const bool all_joined = session.wait_for_nodes(options.join_timeout);
+  const std::vector<std::string> never_joined = not_live(session);
+  if (!all_joined) {
+    const std::string hint = never_joined_hint(never_joined, options.wall_path);
+    std::fprintf(stderr, "voltune-head run: %s\n", hint.c_str());
+    events.push_back(hint);
+  }
+
+  std::vector<StepStats> steps;
+  steps.reserve(script.steps.size());
+  std::uint64_t total_frames = 0;
+  for (const auto& s : script.steps) total_frames += s.frames;
+  std::uint64_t frames_done = 0;
+  bool step_failed = false;
+  RenderParams params = script.params;
+  std::vector<OrbitSpec> path = {script.camera};
+  // No node at all: nothing to run (the summary says which never joined).
+  for (std::size_t i = 0; session.live_nodes() > 0 && i < script.steps.size() && !step_failed; ++i) {
+    const SessionStep& step = script.steps[i];
+    steps.push_back({step.name, step.frames, 0, {}, {}, {}, {}, {}});
+    current = &steps.back();
+    auto p = apply_params(params, step.params_override, "steps[" + std::to_string(i) + "].params");
+    if (!p) {  // load_session_script checked every step already
+      events.push_back(p.error().message);
+      step_failed = true;
+      break;
+    }
+    params = *p;
+    if (step.camera_given) path = step.camera_path;
+    for (std::uint32_t f = 0; f < step.frames && StopSignals::caught() == 0; ++f) {
+      const double t = step.frames > 1 ? static_cast<double>(f) / (step.frames - 1) : 0.0;
+      protocol::State next = session.state();
+      next.camera = camera_at(interpolate(path, t), box);
+      next.params = params;
+      session.set_state(next);
+      if (f == 0 && step.capture_reference) session.command(protocol::CommandKind::CaptureReference);
+      const bool last = ++frames_done == total_frames;
+      if (last) image_frame = session.next_frame_id();
+      const auto want = last ? protocol::ImageRequest::Full
+                             : script.preview_width > 0 ? protocol::ImageRequest::Preview : protocol::ImageRequest::None;
+      const auto out = run_frame_unless_stopped(session, want, script.preview_width > 0 ? script.preview_width : 256);
+      if (!out) break;
+      ++current->frames_rendered;
+      current->lock_overhead_ms.push_back(out->lock_overhead_ms);
+      current->wall_time_ms.push_back(out->slowest_node_ms);
+      for (const auto& id : out->lost) current->lost.push_back(id + " (frame " + std::to_string(out->frame_id) + ")");
+      for (const auto& [id, why] : out->failed) {
+        current->failed.push_back(id + " (frame " + std::to_string(out->frame_id) + "): " + why);
+        std::fprintf(stderr, "voltune-head run: step '%s': node %s cannot render frame %llu: %s\n", step.name.c_str(),
+                     id.c_str(), static_cast<unsigned long long>(out->frame_id), why.c_str());
+      }
+      if (!out->failed.empty()) {
+        step_failed = true;  // the wall's picture is incomplete: the rest would measure nothing true
+        break;
+      }
+    }
+    std::fprintf(stderr, "[voltune-head] step %zu/%zu '%s': %u of %u frames\n", i + 1, script.steps.size(),
+                 step.name.c_str(), current->frames_rendered, step.frames);
+    if (StopSignals::caught() != 0) break;
+  }
+  const int stop_signal = StopSignals::caught();
+  const std::uint64_t last_frame = session.next_frame_id() - 1;
+  const auto missing = session.drain_records(last_frame, milliseconds(stop_signal != 0 ? 2'000 : 15'000));
+  session.pump(milliseconds(200));  // the last tile images
+  current = nullptr;
+  if (options.quit_nodes || options.local) session.command(protocol::CommandKind::Quit);
+
+  const bool wall_complete = assembled.complete();
+  write_wall_png(assembled, script, options.out_dir, events);
+
+  // Summary.
+  nlohmann::json summary;
+  summary["wall"] = wall.name;
+  summary["session"] = session.session_id();
+  summary["volume"] = script.volume;
+  summary["frames"] = last_frame;
+  summary["frames_in_script"] = total_frames;
+  summary["interrupted"] = stop_signal != 0 ? nlohmann::json(stop_signal == SIGINT ? "SIGINT" : "SIGTERM") : nullptr;
+  summary["all_nodes_joined"] = all_joined;
+  summary["never_joined"] = never_joined;
+  const std::uint64_t records_missing = missing.size() + session.records_expired();
+  summary["records_missing"] = records_missing;
+  summary["record_write_failures"] = write_failures;
+  summary["wall_image_complete"] = wall_complete;
+  std::vector<double> all_overhead;
+  bool any_lost = false, any_failed = false;
+  for (const auto& st : steps) {
+    all_overhead.insert(all_overhead.end(), st.lock_overhead_ms.begin(), st.lock_overhead_ms.end());
+    any_lost = any_lost || !st.lost.empty();
+    any_failed = any_failed || !st.failed.empty();
+    summary["steps"].push_back({{"name", st.name},
+                                {"frames", st.frames},
+                                {"frames_rendered", st.frames_rendered},
+                                {"wall_time_ms_median", median(st.wall_time_ms)},
+                                {"lock_overhead_ms_median", median(st.lock_overhead_ms)},
+                                {"lock_overhead_ms_p99", percentile(st.lock_overhead_ms, 99.0)},
+                                {"records", st.records.size()},
+                                {"quality", quality_json(st.records)},
+                                {"lost", st.lost},
+                                {"failed", st.failed}});
+  }
+  summary["lock_overhead_ms"] = {{"median", median(all_overhead)}, {"p99", percentile(all_overhead, 99.0)}};
+  for (const auto& n : session.nodes()) {
+    summary["nodes"].push_back({{"id", n.id},
+                                {"live", n.live},
+                                {"device", n.device},
+                                {"times_lost", n.times_lost},
+                                {"rejoined", n.rejoined},
+                                {"last_frame_done", n.last_frame_done},
+                                {"frames_failed", n.frames_failed},
+                                {"last_error", n.last_error},
+                                {"rejected", n.rejected.to_json()}});
+    any_lost = any_lost || n.times_lost > 0;
+  }
+  summary["unattributed_rejections"] = session.unattributed_rejections().to_json();
+  summary["events"] = events;
+  write_summary(options.out_dir, summary);
+
+  std::printf("voltune-head: %s, %llu frames on %zu nodes -> %s/{metrics.jsonl,wall.png,summary.json}\n",
+              wall.name.c_str(), static_cast<unsigned long long>(last_frame), wall.nodes.size(),
+              options.out_dir.c_str());
+  std::printf("| step | frames | wall time_ms (median) | lock overhead ms (median / p99) | lost | failed |\n"
+              "|---|---|---|---|---|---|\n");
+  for (const auto& st : steps) {
+    std::printf("| %s | %u | %.2f | %.2f / %.2f | %zu | %zu |\n", st.name.c_str(), st.frames_rendered,
+                median(st.wall_time_ms), median(st.lock_overhead_ms), percentile(st.lock_overhead_ms, 99.0),
+                st.lost.size(), st.failed.size());
+  }
+  std::string nj;
+  for (const auto& id : never_joined) nj += (nj.empty() ? "" : ", ") + id;
+  std::printf("records missing: %llu; nodes lost: %s; never joined: %s; frames failed: %s\n",
+              static_cast<unsigned long long>(records_missing), any_lost ? "yes" : "no",
+              nj.empty() ? "none" : nj.c_str(), any_failed ? "yes" : "no");
+  if (stop_signal != 0) {
+    std::printf("stopped by %s after %llu of %llu frames\n", stop_signal == SIGINT ? "SIGINT" : "SIGTERM",
+                static_cast<unsigned long long>(last_frame), static_cast<unsigned long long>(total_frames));
+    return 128 + stop_signal;
+  }
+  const bool ok = all_joined && !any_lost && !step_failed && records_missing == 0 && write_failures == 0 &&
+                  wall_complete && last_frame == total_frames;
+  return ok ? 0 : 1;
+}
+
+}  // namespace voltune

@@ -1,0 +1,229 @@
+#include "head/wall/session_script.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <nlohmann/json.hpp>
+
+#include "common/strict_json.hpp"
+#include "common/text_values.hpp"
+
+namespace voltune {
+
+Result<OrbitSpec> parse_orbit(std::string_view text, const std::string& what) {
+  if (!text.starts_with("orbit:")) return make_error(what + ": expected orbit:AZ,EL[,DIST], got '" + std::string(text) + "'");
+  const std::string_view rest = text.substr(6);
+  const std::size_t commas = static_cast<std::size_t>(std::count(rest.begin(), rest.end(), ','));
+  auto v = parse_doubles(rest, ',', commas + 1, what);
+  if (!v || (v->size() != 2 && v->size() != 3)) {
+    return make_error(what + ": expected orbit:AZ,EL[,DIST], got '" + std::string(text) + "'");
+  }
+  OrbitSpec o{(*v)[0], (*v)[1], v->size() == 3 ? (*v)[2] : 1.0};
+  if (!(o.distance > 0.0)) return make_error(what + ": DIST must be > 0");
+  return o;
+}
+
+Camera camera_at(const OrbitSpec& o, const Box& box) { return orbit_camera(box, o.azimuth, o.elevation, o.distance); }
+
+OrbitSpec interpolate(const std::vector<OrbitSpec>& path, double t) {
+  if (path.size() == 1) return path.front();
+  const double x = std::clamp(t, 0.0, 1.0) * static_cast<double>(path.size() - 1);
+  const auto i = std::min(static_cast<std::size_t>(x), path.size() - 2);
+  const double f = x - static_cast<double>(i);
+  const auto lerp = [f](double a, double b) { return a + (b - a) * f; };
+  return {lerp(path[i].azimuth, path[i + 1].azimuth), lerp(path[i].elevation, path[i + 1].elevation),
+          lerp(path[i].distance, path[i + 1].distance)};
+}
+
+Result<RenderParams> apply_params(const RenderParams& base, const nlohmann::json& o, const std::string& what) {
+  if (o.is_null()) return base;
+  if (!o.is_object()) return make_error(what + ": params must be an object");
+  RenderParams p = base;
+  for (const auto& [key, v] : o.items()) {
+    const std::string at = what + "." + key;
+    const auto number = [&](double& out) -> Status {
+      if (!v.is_number()) return make_error(at + ": must be a number");
+      out = v.get<double>();
+      return ok_status();
+    };
+    const auto flag = [&](bool& out) -> Status {
+      if (!v.is_boolean()) return make_error(at + ": must be true or false");
+      out = v.get<bool>();
+      return ok_status();
+    };
+    Status s = ok_status();
+    if (key == "sampleDist") s = number(p.sample_dist);
+    else if (key == "imageFactor") s = number(p.image_factor);
+    else if (key == "ertThreshold") s = number(p.ert_threshold);
+    else if (key == "ert") s = flag(p.ert);
+    else if (key == "ess") s = flag(p.ess);
+    else if (key == "adaptive") s = flag(p.adaptive);
+    else if (key == "shading") s = flag(p.shading);
+    else if (key == "essGrid") s = flag(p.ess_grid);
+    else if (key == "gradients") {
+      if (!v.is_string()) return make_error(at + ": must be \"auto\", \"central\" or \"precomputed\"");
+      auto g = parse_gradient_source(v.get<std::string>());
+      if (!g) return make_error(at + ": " + g.error().message);
+      p.gradients = *g;
+    }
+    else if (key == "essFactor") {
+      if (!v.is_number_unsigned()) return make_error(at + ": must be a whole number >= 1");
+      p.ess_factor = static_cast<std::uint32_t>(std::min<std::uint64_t>(v.get<std::uint64_t>(), 1u << 20));
+    } else if (key == "background") {
+      if (!v.is_array() || v.size() != 3 || !v[0].is_number() || !v[1].is_number() || !v[2].is_number()) {
+        return make_error(at + ": must be [r, g, b]");
+      }
+      p.background = {v[0].get<double>(), v[1].get<double>(), v[2].get<double>()};
+    } else {
+      return make_error(at + ": unknown parameter (sampleDist, imageFactor, ert, ertThreshold, ess, essFactor, "
+                             "adaptive, shading, essGrid, gradients, background)");
+    }
+    if (!s) return s.error();
+  }
+  if (auto s = validate(p); !s) return make_error(what + ": " + s.error().message);
+  return p;
+}
+
+namespace {
+
+Result<std::vector<OrbitSpec>> read_path(const nlohmann::json& v, const std::string& what) {
+  std::vector<OrbitSpec> path;
+  if (!v.is_array() || v.size() < 2) return make_error(what + ": must be an array of at least 2 orbit specs");
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    const std::string at = what + "[" + std::to_string(i) + "]";
+    if (!v[i].is_string()) return make_error(at + ": must be a string orbit:AZ,EL[,DIST]");
+    auto o = parse_orbit(v[i].get<std::string>(), at);
+    if (!o) return o.error();
+    path.push_back(*o);
+  }
+  return path;
+}
+
+Status check_keys(const nlohmann::json& j, std::initializer_list<std::string_view> allowed, const std::string& what) {
+  for (const auto& [key, v] : j.items()) {
+    if (std::find(allowed.begin(), allowed.end(), key) == allowed.end()) {
+      return make_error(what + "." + key + ": unknown key");
+    }
+  }
+  return ok_status();
+}
+
+}  // namespace
+
+Result<SessionScript> session_script_from_json(const nlohmann::json& j, const std::string& what) {
+  if (!j.is_object()) return make_error(what + ": a session script is a JSON object");
+  if (auto s = check_keys(j, {"volume", "transfer_function", "camera", "params", "reference_params",
+                               "preview_width", "wall_image", "steps", "description"}, what); !s) {
+    return s.error();
+  }
+  if (j.contains("description") && !j["description"].is_string()) {
+    return make_error(what + ".description: must be a string");
+  }
+  SessionScript script;
+  if (!j.contains("volume") || !j["volume"].is_string() || j["volume"].get<std::string>().empty()) {
+    return make_error(what + ".volume: required, a volume spec or file");
+  }
+  script.volume = j["volume"].get<std::string>();
+  const auto tf_json = j.value("transfer_function", nlohmann::json(default_preset_for(script.volume)));
+  auto tf = tf_json.is_string() ? load_transfer_function(tf_json.get<std::string>())
+                                : transfer_function_from_json(tf_json, what + ".transfer_function");
+  if (!tf) return tf.error();
+  script.transfer_function = *tf;
+  if (j.contains("camera")) {
+    if (!j["camera"].is_string()) return make_error(what + ".camera: must be orbit:AZ,EL[,DIST]");
+    auto c = parse_orbit(j["camera"].get<std::string>(), what + ".camera");
+    if (!c) return c.error();
+    script.camera = *c;
+  } else {
+    script.camera = {30, 20, 1};
+  }
+  auto params = apply_params(RenderParams{}, j.value("params", nlohmann::json::object()), what + ".params");
+  if (!params) return params.error();
+  script.params = *params;
+  auto ref = apply_params(reference_params(script.params), j.value("reference_params", nlohmann::json::object()),
+                          what + ".reference_params");
+  if (!ref) return ref.error();
+  script.reference_params = *ref;
+  if (j.contains("preview_width")) {
+    if (!j["preview_width"].is_number_unsigned() || j["preview_width"].get<std::uint64_t>() > 8192) {
+      return make_error(what + ".preview_width: must be a whole number in 0..8192");
+    }
+    script.preview_width = j["preview_width"].get<std::uint32_t>();
+  }
+  if (j.contains("wall_image")) {
+    const auto& w = j["wall_image"];
+    if (!w.is_object() || !w.contains("width") || !w["width"].is_number_unsigned() ||
+        w["width"].get<std::uint64_t>() == 0 || w["width"].get<std::uint64_t>() > 65536) {
+      return make_error(what + ".wall_image: must be {\"width\": 1..65536}");
+    }
+    script.wall_image_width = w["width"].get<std::uint32_t>();
+  }
+  if (!j.contains("steps") || !j["steps"].is_array() || j["steps"].empty()) {
+    return make_error(what + ".steps: required, a non-empty array");
+  }
+  for (std::size_t i = 0; i < j["steps"].size(); ++i) {
+    const auto& s = j["steps"][i];
+    const std::string at = what + ".steps[" + std::to_string(i) + "]";
+    if (!s.is_object()) return make_error(at + ": must be an object");
+    if (auto k = check_keys(s, {"name", "camera", "camera_path", "params", "capture_reference", "frames"}, at); !k) {
+      return k.error();
+    }
+    SessionStep step;
+    step.name = "step " + std::to_string(i + 1);
+    if (s.contains("name")) {
+      // s.value("name", ...) would throw a type_error for a number or null.
+      const auto& name = s["name"];
+      if (!name.is_string() || name.get_ref<const std::string&>().empty() ||
+          name.get_ref<const std::string&>().size() > 256) {
+        return make_error(at + ".name: must be a string of 1..256 bytes");
+      }
+      step.name = name.get<std::string>();
+    }
+    if (s.contains("camera") && s.contains("camera_path")) return make_error(at + ": camera and camera_path exclude each other");
+    if (s.contains("camera")) {
+      if (!s["camera"].is_string()) return make_error(at + ".camera: must be orbit:AZ,EL[,DIST]");
+      auto c = parse_orbit(s["camera"].get<std::string>(), at + ".camera");
+      if (!c) return c.error();
+      step.camera_path = {*c};
+      step.camera_given = true;
+    } else if (s.contains("camera_path")) {
+      auto p = read_path(s["camera_path"], at + ".camera_path");
+      if (!p) return p.error();
+      step.camera_path = *p;
+      step.camera_given = true;
+    }
+    step.params_override = s.value("params", nlohmann::json::object());
+    if (!step.params_override.is_object()) return make_error(at + ".params: must be an object");
+    if (s.contains("capture_reference")) {
+      if (!s["capture_reference"].is_boolean()) return make_error(at + ".capture_reference: must be true or false");
+      step.capture_reference = s["capture_reference"].get<bool>();
+    }
+    if (s.contains("frames")) {
+      if (!s["frames"].is_number_unsigned() || s["frames"].get<std::uint64_t>() == 0 ||
+          s["frames"].get<std::uint64_t>() > 1'000'000) {
+        return make_error(at + ".frames: must be a whole number in 1..1000000");
+      }
+      step.frames = s["frames"].get<std::uint32_t>();
+    }
+    script.steps.push_back(std::move(step));
+  }
+  // Every step's params as run_command will apply them (cumulatively, in
+  // order), so a bad value in step 7 is an error now, not after six steps
+  // have run on the wall.
+  RenderParams current = script.params;
+  for (std::size_t i = 0; i < script.steps.size(); ++i) {
+    auto p = apply_params(current, script.steps[i].params_override, what + ".steps[" + std::to_string(i) + "].params");
+    if (!p) return p.error();
+    current = *p;
+  }
+  return script;
+}
+
+Result<SessionScript> load_session_script(const std::string& path) {
+  if (path_missing(path)) return make_error("cannot open session script '" + path + "': no such file");
+  auto j = read_json_file(path);  // directories, duplicate keys, deep nesting: errors
+  if (!j) return j.error();
+  return session_script_from_json(*j, path);
+}
+
+}  // namespace voltune
