@@ -6,6 +6,8 @@
 #include <type_traits>
 #include <utility>
 
+#include "common/strict_json.hpp"
+
 namespace voltune {
 
 using nlohmann::json;
@@ -24,20 +26,6 @@ json optional_json(const std::optional<T>& value) {
   }
 }
 
-// ---------------------------------------------------------------------------
-// Strict reading. A FieldReader reads the keys of one JSON object into typed
-// fields; the first failure is kept (later reads become no-ops), so the parser
-// below is a flat list of read() calls instead of a ladder of early returns.
-
-template <class T>
-constexpr const char* integer_kind() {
-  if constexpr (std::is_unsigned_v<T>) {
-    return sizeof(T) >= 8 ? "an unsigned integer" : "an unsigned 32-bit integer";
-  } else {
-    return sizeof(T) >= 8 ? "an integer" : "a 32-bit integer";
-  }
-}
-
 // An integral JSON number that fits T (floats such as 3.0 are refused).
 template <class T>
 std::optional<T> integer_value(const json& v) {
@@ -51,172 +39,41 @@ std::optional<T> integer_value(const json& v) {
   return std::nullopt;
 }
 
-// A double that is not optional. Null reads as NaN: that is how a NaN leaves
-// to_json() (JSON has none), and every record the writer produced must read back.
-std::optional<double> required_double(const json& v) {
-  if (v.is_null()) return std::numeric_limits<double>::quiet_NaN();
-  if (auto d = number_or_inf_from_json(v, ""); d.ok()) return *d;
-  return std::nullopt;
+constexpr std::uint64_t kU32Max = std::numeric_limits<std::uint32_t>::max();
+
+// [a, b, ...] of unsigned 32-bit integers, one per output.
+void read_uints(JsonReader& r, std::string_view key, std::initializer_list<std::uint32_t*> outs) {
+  const json* v = r.value(key, json::value_t::array);
+  if (v && v->size() != outs.size()) {
+    r.fail(r.path(key), "must be an array of " + std::to_string(outs.size()) + " unsigned 32-bit integers");
+  }
+  std::size_t i = 0;
+  for (std::uint32_t* out : outs) {
+    if (!v || !r.ok()) return;
+    *out = static_cast<std::uint32_t>(r.uint_at((*v)[i], r.path(key) + "[" + std::to_string(i) + "]", 0, kU32Max));
+    ++i;
+  }
 }
 
-class FieldReader {
- public:
-  FieldReader(const json& object, const std::string& what, std::string prefix,
-              std::optional<Error>& error)
-      : object_(object), what_(what), prefix_(std::move(prefix)), error_(error) {}
-
-  // A nested object, its keys named "outer.inner" in messages.
-  FieldReader object(const char* key) {
-    static const json empty = json::object();
-    const json* v = find(key);
-    if (v && !v->is_object()) fail(key, "must be an object");
-    return FieldReader(v && v->is_object() ? *v : empty, what_, prefix_ + key + ".", error_);
-  }
-
-  void read(const char* key, std::string& out) {
-    if (const json* v = find(key)) {
-      if (v->is_string()) out = v->get<std::string>();
-      else fail(key, "must be a string");
-    }
-  }
-
-  void read(const char* key, bool& out) {
-    if (const json* v = find(key)) {
-      if (v->is_boolean()) out = v->get<bool>();
-      else fail(key, "must be true or false");
-    }
-  }
-
-  void read(const char* key, double& out) {
-    if (const json* v = find(key)) {
-      if (auto d = required_double(*v)) out = *d;
-      else fail(key, "must be a number, \"inf\", \"-inf\" or null");
-    }
-  }
-
-  void read(const char* key, std::optional<double>& out) {
-    if (const json* v = find(key)) {
-      if (v->is_null()) out.reset();
-      else if (auto d = number_or_inf_from_json(*v, ""); d.ok()) out = *d;
-      else fail(key, "must be a number, \"inf\", \"-inf\" or null");
-    }
-  }
-
-  template <class T>
-    requires std::is_integral_v<T>
-  void read(const char* key, T& out) {
-    if (const json* v = find(key)) {
-      if (auto i = integer_value<T>(*v)) out = *i;
-      else fail(key, std::string("must be ") + integer_kind<T>());
-    }
-  }
-
-  template <class T>
-    requires std::is_integral_v<T>
-  void read(const char* key, std::optional<T>& out) {
-    if (const json* v = find(key)) {
-      if (v->is_null()) out.reset();
-      else if (auto i = integer_value<T>(*v)) out = *i;
-      else fail(key, std::string("must be ") + integer_kind<T>() + " or null");
-    }
-  }
-
-  void read(const char* key, std::vector<std::string>& out) {
-    if (const json* v = find(key)) {
-      bool ok = v->is_array();
-      for (std::size_t i = 0; ok && i < v->size(); ++i) ok = (*v)[i].is_string();
-      if (ok) out = v->get<std::vector<std::string>>();
-      else fail(key, "must be an array of strings");
-    }
-  }
-
-  void read(const char* key, glm::dvec3& out) {
-    if (const json* v = find(key)) {
-      bool ok = v->is_array() && v->size() == 3;
-      for (std::size_t i = 0; ok && i < 3; ++i) ok = required_double((*v)[i]).has_value();
-      if (ok) out = {*required_double((*v)[0]), *required_double((*v)[1]), *required_double((*v)[2])};
-      else fail(key, "must be an array of 3 numbers");
-    }
-  }
-
-  // [a, b, ...] of unsigned 32-bit integers, one per output.
-  void read_uints(const char* key, std::initializer_list<std::uint32_t*> outs) {
-    if (const json* v = find(key)) {
-      bool ok = v->is_array() && v->size() == outs.size();
-      for (std::size_t i = 0; ok && i < outs.size(); ++i) ok = integer_value<std::uint32_t>((*v)[i]).has_value();
-      if (!ok) {
-        fail(key, "must be an array of " + std::to_string(outs.size()) + " unsigned 32-bit integers");
-        return;
-      }
-      std::size_t i = 0;
-      for (std::uint32_t* out : outs) *out = *integer_value<std::uint32_t>((*v)[i++]);
-    }
-  }
-
-  bool has(const char* key) const { return object_.contains(key); }
-
-  void fail(const char* key, const std::string& why) {
-    if (!error_) error_ = make_error(what_ + ": field '" + prefix_ + key + "' " + why);
-  }
-
- private:
-  // The value of `key`, or nullptr (and the error) when it is missing or an
-  // earlier field failed.
-  const json* find(const char* key) {
-    if (error_) return nullptr;
-    const auto it = object_.find(key);
-    if (it == object_.end()) {
-      error_ = make_error(what_ + ": missing field '" + prefix_ + key + "'");
-      return nullptr;
-    }
-    return &*it;
-  }
-
-  const json& object_;
-  const std::string& what_;
-  std::string prefix_;
-  std::optional<Error>& error_;
-};
-
-void read_camera(FieldReader f, Camera& c) {
-  f.read("eye", c.eye);
-  f.read("forward", c.forward);
-  f.read("up", c.up);
-  f.read("fovy", c.fovy_deg);
+glm::dvec3 read_vec3(JsonReader& r, std::string_view key) {
+  const auto v = r.measured_array(key, 3);
+  return {v[0], v[1], v[2]};
 }
 
-void read_params(FieldReader f, RenderParams& p) {
-  f.read("sampleDist", p.sample_dist);
-  f.read("imageFactor", p.image_factor);
-  f.read("ert", p.ert);
-  f.read("ertThreshold", p.ert_threshold);
-  f.read("ess", p.ess);
-  f.read("essFactor", p.ess_factor);
-  f.read("adaptive", p.adaptive);
-  f.read("shading", p.shading);
-  // Added within version 1: records written before them lack the keys.
-  if (f.has("essGrid")) f.read("essGrid", p.ess_grid);
-  if (f.has("gradients")) {
-    std::string g;
-    f.read("gradients", g);
-    if (auto parsed = parse_gradient_source(g)) p.gradients = *parsed;
-    else f.fail("gradients", "must be auto, central or precomputed");
-  }
-  f.read("background", p.background);
-  FieldReader l = f.object("lighting");
-  l.read("ambient", p.lighting.ambient);
-  l.read("diffuse", p.lighting.diffuse);
-  l.read("specular", p.lighting.specular);
-  l.read("shininess", p.lighting.shininess);
+void read_camera(JsonReader r, Camera& c) {
+  c.eye = read_vec3(r, "eye");
+  c.forward = read_vec3(r, "forward");
+  c.up = read_vec3(r, "up");
+  c.fovy_deg = r.measured("fovy");
 }
 
-void read_breakdown(FieldReader f, FrameBreakdown& b) {
-  f.read("upload_ms", b.upload_ms);
-  f.read("gpu_ms", b.gpu_ms);
-  f.read("readback_ms", b.readback_ms);
-  f.read("quality_ms", b.quality_ms);
-  f.read("blend_ms", b.blend_ms);
-  f.read("present_ms", b.present_ms);
+void read_breakdown(JsonReader r, FrameBreakdown& b) {
+  b.upload_ms = r.measured("upload_ms");
+  b.gpu_ms = r.measured("gpu_ms");
+  b.readback_ms = r.measured("readback_ms");
+  b.quality_ms = r.measured("quality_ms");
+  b.blend_ms = r.measured("blend_ms");
+  b.present_ms = r.measured("present_ms");
 }
 
 Status check_version(const json& j, const std::string& what, int& version) {
@@ -326,58 +183,60 @@ Result<MetricRecord> metric_record_from_json(const json& j, const std::string& w
   // The version first: a newer record may not have the fields read below.
   if (Status s = check_version(j, what, r.record_version); !s.ok()) return s.error();
 
-  std::optional<Error> error;
-  FieldReader f(j, what, "", error);
-  f.read("node", r.node);
-  f.read("frame_id", r.frame_id);
-  f.read("start_ns", r.start_ns);
-  f.read("end_ns", r.end_ns);
-  f.read("gpu_start_ns", r.gpu_start_ns);
-  f.read("gpu_end_ns", r.gpu_end_ns);
-  std::string clock;
-  f.read("clock", clock);
-  if (!error && clock != kClock) f.fail("clock", std::string("must be \"") + kClock + "\"");
-  f.read("device", r.device);
-  f.read("subgroup_size", r.subgroup_size);
-  f.read("variant", r.variant);
-  f.read("variant_notes", r.variant_notes);
-  f.read("volume", r.volume);
-  f.read("transfer_function", r.transfer_function);
-  read_camera(f.object("camera"), r.camera);
-  f.read_uints("wall", {&r.view.wall_width, &r.view.wall_height});
+  // Keys beyond these are ignored: a later minor addition to version 1 stays readable.
+  JsonReader f(j, what, JsonReader::kAnyKey);
+  const auto any = JsonReader::Keys(JsonReader::kAnyKey);
+  const std::size_t kText = std::numeric_limits<std::size_t>::max();
+  r.node = f.string("node", 0, kText);
+  r.frame_id = f.uint("frame_id", 0, std::numeric_limits<std::uint64_t>::max());
+  r.start_ns = f.integer("start_ns", std::numeric_limits<std::int64_t>::min(), std::numeric_limits<std::int64_t>::max());
+  r.end_ns = f.integer("end_ns", std::numeric_limits<std::int64_t>::min(), std::numeric_limits<std::int64_t>::max());
+  r.gpu_start_ns = f.integer_or_null<std::int64_t>("gpu_start_ns");
+  r.gpu_end_ns = f.integer_or_null<std::int64_t>("gpu_end_ns");
+  if (const std::string clock = f.string("clock", 0, kText); f.ok() && clock != kClock) {
+    f.fail("clock", std::string("must be \"") + kClock + "\"");
+  }
+  r.device = f.string("device", 0, kText);
+  r.subgroup_size = static_cast<std::uint32_t>(f.uint("subgroup_size", 0, kU32Max));
+  r.variant = f.string("variant", 0, kText);
+  r.variant_notes = f.strings("variant_notes");
+  r.volume = f.string("volume", 0, kText);
+  r.transfer_function = f.string("transfer_function", 0, kText);
+  read_camera(f.object("camera", any), r.camera);
+  read_uints(f, "wall", {&r.view.wall_width, &r.view.wall_height});
   PixelRect& t = r.view.tile;
-  f.read_uints("tile", {&t.x, &t.y, &t.width, &t.height});
-  FieldReader lowres = f.object("lowres");
+  read_uints(f, "tile", {&t.x, &t.y, &t.width, &t.height});
+  JsonReader lowres = f.object("lowres", any);
   LowResGrid& g = r.lowres;
-  lowres.read_uints("grid", {&g.grid_width, &g.grid_height});
-  lowres.read_uints("origin", {&g.origin_x, &g.origin_y});
-  lowres.read_uints("size", {&g.width, &g.height});
-  read_params(f.object("params"), r.params);
-  f.read("time_ms", r.time_ms);
-  f.read("upscale_ms", r.upscale_ms);
-  f.read("frame_ms", r.frame_ms);
-  read_breakdown(f.object("breakdown"), r.breakdown);
-  f.read("util", r.util);
-  f.read("util_source", r.util_source);
-  f.read("rays", r.rays);
-  f.read("samples", r.samples);
-  f.read("non_empty", r.non_empty);
-  f.read("ert_rays", r.ert_rays);
-  f.read("ert_percent", r.ert_percent);
-  f.read("td", r.td);
-  f.read("iterations", r.iterations);
-  f.read("psnr", r.psnr);
-  f.read("mssim", r.mssim);
-  f.read("ssim", r.ssim);
-  f.read("mssim_scales", r.mssim_scales);
-  f.read("reference", r.reference);
-  f.read("reference_ms", r.reference_ms);
-  f.read("frames", r.frames);
-  f.read("frame_ms_min", r.frame_ms_min);
-  f.read("frame_ms_max", r.frame_ms_max);
-  f.read("time_ms_min", r.time_ms_min);
-  f.read("time_ms_max", r.time_ms_max);
-  if (error) return *error;
+  read_uints(lowres, "grid", {&g.grid_width, &g.grid_height});
+  read_uints(lowres, "origin", {&g.origin_x, &g.origin_y});
+  read_uints(lowres, "size", {&g.width, &g.height});
+  read_params(f, "params", r.params, ParamsForm::Full, /*extra_keys_ok=*/true);
+  r.time_ms = f.measured_or_null("time_ms");
+  r.upscale_ms = f.measured_or_null("upscale_ms");
+  r.frame_ms = f.measured("frame_ms");
+  read_breakdown(f.object("breakdown", any), r.breakdown);
+  r.util = f.measured_or_null("util");
+  r.util_source = f.string("util_source", 0, kText);
+  r.rays = f.uint_or_null("rays");
+  r.samples = f.uint_or_null("samples");
+  r.non_empty = f.uint_or_null("non_empty");
+  r.ert_rays = f.uint_or_null("ert_rays");
+  r.ert_percent = f.measured_or_null("ert_percent");
+  r.td = f.uint_or_null("td");
+  r.iterations = f.uint_or_null("iterations");
+  r.psnr = f.measured_or_null("psnr");
+  r.mssim = f.measured_or_null("mssim");
+  r.ssim = f.measured_or_null("ssim");
+  r.mssim_scales = f.integer_or_null<int>("mssim_scales");
+  r.reference = f.string("reference", 0, kText);
+  r.reference_ms = f.measured_or_null("reference_ms");
+  r.frames = static_cast<std::uint32_t>(f.uint("frames", 0, kU32Max));
+  r.frame_ms_min = f.measured_or_null("frame_ms_min");
+  r.frame_ms_max = f.measured_or_null("frame_ms_max");
+  r.time_ms_min = f.measured_or_null("time_ms_min");
+  r.time_ms_max = f.measured_or_null("time_ms_max");
+  if (!f.ok()) return f.error();
   if (Status s = check_util(r, what); !s.ok()) return s.error();
   return r;
 }

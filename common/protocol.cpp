@@ -98,42 +98,7 @@ Camera read_camera(JsonReader r) {
   return c;
 }
 
-// The RenderParams::to_json() form; ranges as validate(RenderParams).
-RenderParams read_params(JsonReader r) {
-  RenderParams p;
-  p.sample_dist = r.number("sampleDist", -kHuge, kHuge);
-  p.image_factor = r.number("imageFactor", -kHuge, kHuge);
-  p.ert = r.boolean("ert");
-  p.ert_threshold = r.number("ertThreshold", -kHuge, kHuge);
-  p.ess = r.boolean("ess");
-  p.ess_factor = static_cast<std::uint32_t>(r.uint("essFactor", 1, 4096));
-  p.adaptive = r.boolean("adaptive");
-  p.shading = r.boolean("shading");
-  // Added after the first release of version 1: optional, defaults as RenderParams.
-  if (r.has("essGrid")) p.ess_grid = r.boolean("essGrid");
-  if (r.has("gradients")) {
-    const std::string g = r.string("gradients", 1, 32);
-    if (r.ok()) {
-      if (auto parsed = parse_gradient_source(g)) p.gradients = *parsed;
-      else r.fail(r.path("gradients"), parsed.error().message);
-    }
-  }
-  p.background = read_vec3(r, "background", -kHuge, kHuge);
-  JsonReader l = r.object("lighting", {"ambient", "diffuse", "specular", "shininess"});
-  p.lighting.ambient = l.number("ambient", -kHuge, kHuge);
-  p.lighting.diffuse = l.number("diffuse", -kHuge, kHuge);
-  p.lighting.specular = l.number("specular", -kHuge, kHuge);
-  p.lighting.shininess = l.number("shininess", -kHuge, kHuge);
-  if (r.ok()) {
-    if (auto s = validate(p); !s) r.fail(r.path(""), s.error().message);
-  }
-  return p;
-}
-
 constexpr std::string_view kCameraKeys[] = {"eye", "forward", "up", "fovy"};
-constexpr std::string_view kParamsKeys[] = {"sampleDist", "imageFactor", "ert",     "ertThreshold", "ess",
-                                            "essFactor",  "adaptive",    "shading", "background",   "lighting",
-                                            "essGrid",    "gradients"};
 
 // ---- bodies: to_json and read ---------------------------------------------
 
@@ -199,7 +164,7 @@ State read_state(JsonReader& b, int) {
   m.head_session = read_session(b);
   m.state_seq = b.uint("state_seq", 0, kU64Max);
   m.camera = read_camera(b.object("camera", kCameraKeys));
-  m.params = read_params(b.object("params", kParamsKeys));
+  read_params(b, "params", m.params, ParamsForm::Full);
   JsonReader tf = b.object("transfer_function", {"name", "points"});
   if (tf.has("name")) (void)tf.string("name", 0, 256);  // the TF reader assumes a string
   (void)tf.value("points", json::value_t::array);
@@ -210,7 +175,7 @@ State read_state(JsonReader& b, int) {
     else b.fail("", parsed.error().message);
   }
   m.volume = b.string("volume", 1, kMaxText);
-  m.reference_params = read_params(b.object("reference_params", kParamsKeys));
+  read_params(b, "reference_params", m.reference_params, ParamsForm::Full);
   return m;
 }
 

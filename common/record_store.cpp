@@ -85,12 +85,12 @@ std::string json_parse_error(const std::string& line) {
 // "/" + its name with '.' as '/'.
 
 struct Column {
-  const char* name;
-  const char* pointer = nullptr;
+  std::string name;
+  std::string pointer;  // "" = "/" + name with '.' as '/'
 };
 
 // clang-format off
-constexpr Column kColumns[] = {
+const Column kBeforeParams[] = {
     {"record_version"}, {"node"}, {"frame_id"}, {"start_ns"}, {"end_ns"}, {"gpu_start_ns"}, {"gpu_end_ns"},
     {"device"}, {"subgroup_size"}, {"variant"}, {"variant_notes"}, {"volume"}, {"transfer_function"},
     {"camera.eye.x", "/camera/eye/0"}, {"camera.eye.y", "/camera/eye/1"}, {"camera.eye.z", "/camera/eye/2"},
@@ -103,12 +103,8 @@ constexpr Column kColumns[] = {
     {"lowres.grid_width", "/lowres/grid/0"}, {"lowres.grid_height", "/lowres/grid/1"},
     {"lowres.origin_x", "/lowres/origin/0"}, {"lowres.origin_y", "/lowres/origin/1"},
     {"lowres.width", "/lowres/size/0"}, {"lowres.height", "/lowres/size/1"},
-    {"params.sampleDist"}, {"params.imageFactor"}, {"params.ert"}, {"params.ertThreshold"}, {"params.ess"},
-    {"params.essFactor"}, {"params.adaptive"}, {"params.essGrid"}, {"params.gradients"}, {"params.shading"},
-    {"params.background.r", "/params/background/0"}, {"params.background.g", "/params/background/1"},
-    {"params.background.b", "/params/background/2"},
-    {"params.lighting.ambient"}, {"params.lighting.diffuse"}, {"params.lighting.specular"},
-    {"params.lighting.shininess"},
+};
+const Column kAfterParams[] = {
     {"time_ms"}, {"upscale_ms"}, {"frame_ms"},
     {"breakdown.upload_ms"}, {"breakdown.gpu_ms"}, {"breakdown.readback_ms"}, {"breakdown.quality_ms"},
     {"breakdown.blend_ms"}, {"breakdown.present_ms"},
@@ -119,14 +115,46 @@ constexpr Column kColumns[] = {
 };
 // clang-format on
 
+// The parameters' columns as version 1 wrote them (a frozen format); the
+// table's later rows follow in table order.
+constexpr std::string_view kV1ParamOrder[] = {
+    "sampleDist", "imageFactor", "ert",        "ertThreshold",     "ess",              "essFactor",
+    "adaptive",   "essGrid",     "gradients",  "shading",          "background",       "lighting.ambient",
+    "lighting.diffuse", "lighting.specular", "lighting.shininess"};
+
+void add_param_columns(const ParamRow& row, std::vector<Column>& out) {
+  std::string path(row.key);
+  std::replace(path.begin(), path.end(), '.', '/');
+  if (row.kind == ParamKind::Colour) {
+    for (int c = 0; c < 3; ++c) {
+      out.push_back({"params." + std::string(row.key) + "." + "rgb"[c], "/params/" + path + "/" + std::to_string(c)});
+    }
+  } else {
+    out.push_back({"params." + std::string(row.key), ""});
+  }
+}
+
+const std::vector<Column>& columns() {
+  static const std::vector<Column> all = [] {
+    std::vector<Column> out(std::begin(kBeforeParams), std::end(kBeforeParams));
+    for (const auto key : kV1ParamOrder) add_param_columns(*find_param(key), out);
+    for (const auto& row : render_param_table()) {
+      if (std::find(std::begin(kV1ParamOrder), std::end(kV1ParamOrder), row.key) == std::end(kV1ParamOrder)) {
+        add_param_columns(row, out);
+      }
+    }
+    out.insert(out.end(), std::begin(kAfterParams), std::end(kAfterParams));
+    return out;
+  }();
+  return all;
+}
+
 const std::vector<json::json_pointer>& column_pointers() {
   static const std::vector<json::json_pointer> pointers = [] {
     std::vector<json::json_pointer> out;
-    for (const Column& c : kColumns) {
-      std::string p;
-      if (c.pointer) {
-        p = c.pointer;
-      } else {
+    for (const Column& c : columns()) {
+      std::string p = c.pointer;
+      if (p.empty()) {
         p.append("/").append(c.name);
         std::replace(p.begin(), p.end(), '.', '/');
       }
@@ -250,7 +278,7 @@ Result<ReadRecords> read_records(const std::string& path) {
 
 std::vector<std::string> csv_columns() {
   std::vector<std::string> names;
-  for (const Column& c : kColumns) names.emplace_back(c.name);
+  for (const Column& c : columns()) names.emplace_back(c.name);
   return names;
 }
 

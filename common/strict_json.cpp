@@ -46,8 +46,8 @@ std::optional<std::int64_t> as_int(const json& v) {
   return std::nullopt;
 }
 
-template <class T>
-std::string range_text(T lo, T hi) {
+template <class A, class B>
+std::string range_text(A lo, B hi) {
   std::ostringstream s;
   s << "[" << lo << ", " << hi << "]";
   return s.str();
@@ -247,6 +247,10 @@ Result<json> read_json_file(const std::string& path, const JsonLimits& limits) {
 JsonReader::JsonReader(const json& j, std::string source, Keys allowed)
     : JsonReader(&j, "", std::make_shared<Shared>(Shared{std::move(source), std::nullopt}), allowed) {}
 
+JsonReader::JsonReader(const json& j, std::string source, std::string root_path, Keys allowed)
+    : JsonReader(&j, std::move(root_path), std::make_shared<Shared>(Shared{std::move(source), std::nullopt}),
+                 allowed) {}
+
 JsonReader::JsonReader(const json* j, std::string field_path, std::shared_ptr<Shared> shared, Keys allowed)
     : j_(j), path_(std::move(field_path)), shared_(std::move(shared)) {
   if (!j_) return;
@@ -255,9 +259,12 @@ JsonReader::JsonReader(const json* j, std::string field_path, std::shared_ptr<Sh
     j_ = nullptr;
     return;
   }
+  if (allowed.size() == 1 && allowed[0] == kAnyKey[0]) return;
   for (const auto& [key, v] : j_->items()) {
     if (std::find(allowed.begin(), allowed.end(), key) == allowed.end()) {
-      fail(path(key), "unknown key");
+      std::string known;
+      for (const auto k : allowed) known += (known.empty() ? "" : ", ") + std::string(k);
+      fail(path(key), "unknown key" + (allowed.size() <= 24 && !known.empty() ? " (known: " + known + ")" : ""));
       return;
     }
   }
@@ -353,6 +360,78 @@ std::int64_t JsonReader::integer(std::string_view key, std::int64_t lo, std::int
 std::int64_t JsonReader::integer_or(std::string_view key, std::int64_t fallback, std::int64_t lo,
                                     std::int64_t hi) {
   return has(key) ? integer(key, lo, hi) : fallback;
+}
+
+std::int64_t JsonReader::integer_at(const json& v, const std::string& at, std::int64_t lo, std::uint64_t hi) {
+  if (!ok()) return lo;
+  if (v.is_number_unsigned()) {
+    const auto u = v.get<std::uint64_t>();
+    if ((lo <= 0 || u >= static_cast<std::uint64_t>(lo)) && u <= hi) return static_cast<std::int64_t>(u);
+    fail(at, std::to_string(u) + " is out of range " + range_text(lo, hi));
+    return lo;
+  }
+  if (v.is_number_integer()) {
+    const auto i = v.get<std::int64_t>();
+    if (i >= lo && (i < 0 || static_cast<std::uint64_t>(i) <= hi)) return i;
+    fail(at, std::to_string(i) + " is out of range " + range_text(lo, hi));
+    return lo;
+  }
+  fail(at, "must be an integer, got " + json_excerpt(v));
+  return lo;
+}
+
+const json* JsonReader::any(std::string_view key) { return find(key); }
+
+double JsonReader::measured_at(const json& v, const std::string& at) {
+  if (!ok()) return 0.0;
+  if (v.is_null()) return std::numeric_limits<double>::quiet_NaN();
+  if (v.is_number()) return v.get<double>();
+  if (v.is_string()) {
+    const auto& s = v.get_ref<const std::string&>();
+    if (s == "inf") return std::numeric_limits<double>::infinity();
+    if (s == "-inf") return -std::numeric_limits<double>::infinity();
+  }
+  fail(at, "must be a number, \"inf\", \"-inf\" or null, got " + json_excerpt(v));
+  return 0.0;
+}
+
+double JsonReader::measured(std::string_view key) {
+  const json* v = find(key);
+  return v ? measured_at(*v, path(key)) : 0.0;
+}
+
+std::optional<double> JsonReader::measured_or_null(std::string_view key) {
+  const json* v = find(key);
+  if (!v || v->is_null()) return std::nullopt;
+  const double d = measured_at(*v, path(key));
+  if (!ok()) return std::nullopt;
+  return d;
+}
+
+std::optional<std::uint64_t> JsonReader::uint_or_null(std::string_view key) {
+  const json* v = find(key);
+  if (!v || v->is_null()) return std::nullopt;
+  const std::uint64_t u = uint_at(*v, path(key), 0, std::numeric_limits<std::uint64_t>::max());
+  if (!ok()) return std::nullopt;
+  return u;
+}
+
+std::vector<std::string> JsonReader::strings(std::string_view key) {
+  const json* a = value(key, json::value_t::array);
+  std::vector<std::string> out;
+  for (std::size_t i = 0; a && ok() && i < a->size(); ++i) {
+    if (!(*a)[i].is_string()) fail(path(key) + "[" + std::to_string(i) + "]", "must be a string");
+    else out.push_back((*a)[i].get<std::string>());
+  }
+  return out;
+}
+
+std::vector<double> JsonReader::measured_array(std::string_view key, std::size_t count) {
+  const json* a = value(key, json::value_t::array);
+  if (a && a->size() != count) fail(path(key), "must be an array of " + std::to_string(count) + " numbers");
+  std::vector<double> out(count, 0.0);
+  for (std::size_t i = 0; a && ok() && i < count; ++i) out[i] = measured_at((*a)[i], path(key) + "[" + std::to_string(i) + "]");
+  return out;
 }
 
 double JsonReader::number(std::string_view key, double lo, double hi) {

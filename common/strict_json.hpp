@@ -7,12 +7,14 @@
 // and what was wrong with it.
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <initializer_list>
 #include <memory>
 #include <optional>
 #include <span>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -23,6 +25,9 @@ namespace voltune {
 class JsonReader {
  public:
   using Keys = std::span<const std::string_view>;
+  // As `allowed`: every key passes (formats that stay readable when a later
+  // minor version adds keys, such as metric records).
+  static constexpr std::string_view kAnyKey[] = {"*"};
 
   // Reads the object `j` from `source` (a file, a socket; errors read
   // "source: field.path: what is wrong"); keys outside `allowed` are an error
@@ -31,6 +36,8 @@ class JsonReader {
   JsonReader(const nlohmann::json& j, std::string source, Keys allowed);
   JsonReader(const nlohmann::json& j, std::string source, std::initializer_list<std::string_view> allowed)
       : JsonReader(j, std::move(source), Keys(allowed.begin(), allowed.size())) {}
+  // The same, with field paths starting at `root_path` ("steps[2].params").
+  JsonReader(const nlohmann::json& j, std::string source, std::string root_path, Keys allowed);
 
   // A nested object sharing this reader's first error. A missing key is an
   // error unless `optional`, in which case the nested reader reads nothing and
@@ -65,6 +72,26 @@ class JsonReader {
   // A value of the given type (object, array, string or boolean; numbers have
   // their own readers), or null when failed.
   const nlohmann::json* value(std::string_view key, nlohmann::json::value_t type);
+  // Any value, or null when missing (then failed).
+  const nlohmann::json* any(std::string_view key);
+
+  // The number forms of files that carry measurements (metric records): a
+  // number, "inf" or "-inf"; null reads as NaN here (how a NaN is written)
+  // and as absent in the optional readers. No range: a record says what it measured.
+  double measured(std::string_view key);
+  std::optional<double> measured_or_null(std::string_view key);
+  // An integer of T's range, or null (absent).
+  template <class T>
+  std::optional<T> integer_or_null(std::string_view key) {
+    const nlohmann::json* v = any(key);
+    if (!v || v->is_null()) return std::nullopt;
+    return static_cast<T>(integer_at(*v, path(key), static_cast<std::int64_t>(std::numeric_limits<T>::min()),
+                                     std::numeric_limits<T>::max()));
+  }
+  std::optional<std::uint64_t> uint_or_null(std::string_view key);
+  std::vector<std::string> strings(std::string_view key);
+  // [a, b, ...] of numbers, exactly `count` of them, each as measured().
+  std::vector<double> measured_array(std::string_view key, std::size_t count);
 
   // Optional fields with defaults.
   std::uint64_t uint_or(std::string_view key, std::uint64_t fallback, std::uint64_t lo, std::uint64_t hi);
@@ -73,6 +100,8 @@ class JsonReader {
   // Element readers for arrays, with the element's own field path.
   std::uint64_t uint_at(const nlohmann::json& v, const std::string& at, std::uint64_t lo, std::uint64_t hi);
   double number_at(const nlohmann::json& v, const std::string& at, double lo, double hi);
+  // An integer within [lo, hi] (hi as unsigned, so the whole uint64 range fits).
+  std::int64_t integer_at(const nlohmann::json& v, const std::string& at, std::int64_t lo, std::uint64_t hi);
 
   // Records `message` about field path `at` unless an error is already recorded.
   void fail(const std::string& at, const std::string& message);
@@ -88,6 +117,8 @@ class JsonReader {
   };
   JsonReader(const nlohmann::json* j, std::string field_path, std::shared_ptr<Shared> shared, Keys allowed);
   const nlohmann::json* find(std::string_view key);  // fails when missing
+
+  double measured_at(const nlohmann::json& v, const std::string& at);
 
   const nlohmann::json* j_;  // null: nothing to read (missing optional object)
   std::string path_;         // field path of this object, "" at the root

@@ -12,13 +12,6 @@ constexpr double kPeak2 = 255.0 * 255.0;
 
 double at(const HistoryEntry& e, AxisId id) { return e.values[index_of(id)]; }
 
-bool same_params(const RenderParams& a, const RenderParams& b) {
-  return a.sample_dist == b.sample_dist && a.image_factor == b.image_factor && a.ert == b.ert &&
-         a.ert_threshold == b.ert_threshold && a.ess == b.ess && a.ess_factor == b.ess_factor &&
-         a.adaptive == b.adaptive && a.shading == b.shading && a.ess_grid == b.ess_grid &&
-         a.gradients == b.gradients;
-}
-
 double sum_of(std::span<const HistoryEntry* const> es, AxisId id) {
   double s = 0.0;
   bool any = false;

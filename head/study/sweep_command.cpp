@@ -58,7 +58,7 @@ nlohmann::json summary_json(const Plan& plan, const Table& table, const std::opt
   j["reference_frames"] = plan.config.reference_frames;
   j["reference_params"] = plan.config.reference_params.to_json();
   j["grid"] = {{"sampleDist", plan.grid.sample_dists}, {"imageFactor", plan.grid.image_factors}};
-  for (Toggle t : plan.grid.toggles) j["grid"]["toggles"].push_back(std::string(to_string(t)));
+  for (Toggle t : plan.grid.toggles) j["grid"]["toggles"].push_back(std::string(t->toggle_name()));
   j["settings"] = plan.settings.size();
   j["frames_resumed"] = frames_before;
   j["frames_rendered"] = frames_rendered;
@@ -85,7 +85,7 @@ nlohmann::json summary_json(const Plan& plan, const Table& table, const std::opt
     j["budget"] = {{"budget_ms", *budget}, {"metric", std::string(metric)}, {"found", choice->found}};
     if (choice->found) {
       j["budget"]["order"] = choice->order;
-      j["budget"]["setting"] = to_json(choice->setting);
+      j["budget"]["setting"] = sweep_json(choice->setting);
       j["budget"]["worst_quality"] = number_or_inf(choice->worst_quality);
       j["budget"]["worst_time_ms"] = choice->worst_time_ms;
     }
@@ -94,7 +94,7 @@ nlohmann::json summary_json(const Plan& plan, const Table& table, const std::opt
     j["rows"].push_back({{"view", plan.config.views[r.view].name},
                          {"kind", r.reference ? "reference" : "setting"},
                          {"order", r.order},
-                         {"setting", to_json(r.setting)},
+                         {"setting", sweep_json(r.setting)},
                          {"frames", r.summary.frames},
                          {"time_ms", r.summary.time_ms},
                          {"frame_ms", r.summary.frame_ms},
@@ -211,8 +211,8 @@ int run_sweep_command(const SweepCommandOptions& o) {
       }
       for (std::size_t k = 0; k < plan->settings.size(); ++k) {
         if (work.frames[v][k] == 0) continue;
-        status = view + ": " + label(plan->settings[k]);
-        auto r = m.measure(v, apply_setting(plan->config.params, plan->settings[k]), work.frames[v][k], tick);
+        status = view + ": " + params_label(plan->settings[k]);
+        auto r = m.measure(v, plan->settings[k], work.frames[v][k], tick);
         if (!r) {
           fail(r.error());
           break;
@@ -250,7 +250,7 @@ int run_sweep_command(const SweepCommandOptions& o) {
   if (choice) {
     if (choice->found) {
       std::printf("best of the grid within %.2f ms on every view (%s): #%zu %s: worst %s %.5g, worst time %.2f ms\n",
-                  *o.budget_ms, o.metric.c_str(), choice->order, label(choice->setting).c_str(), o.metric.c_str(),
+                  *o.budget_ms, o.metric.c_str(), choice->order, params_label(choice->setting).c_str(), o.metric.c_str(),
                   choice->worst_quality, choice->worst_time_ms);
     } else {
       std::printf("no setting of the grid stays within %.2f ms on every view\n", *o.budget_ms);

@@ -34,15 +34,6 @@ std::string num(double v) {
   s << v;
   return s.str();
 }
-std::string toggles_text(const Setting& s) {
-  std::string out;
-  for (Toggle t : kAllToggles) {
-    if (!out.empty()) out += ' ';
-    if (!s.get(t)) out += '-';
-    out += to_string(t);
-  }
-  return out;
-}
 
 }  // namespace
 
@@ -148,8 +139,7 @@ Indexed index_frames(const Plan& plan, const std::vector<MetricRecord>& records)
   const std::size_t nv = plan.cameras.size();
   out.reference.assign(nv, {});
   out.frames.assign(nv, std::vector<std::vector<FrameSample>>(plan.settings.size()));
-  std::vector<RenderParams> params;
-  for (const auto& s : plan.settings) params.push_back(apply_setting(plan.config.params, s));
+  const std::vector<RenderParams>& params = plan.settings;
   const std::set<std::string> nodes(plan.node_ids.begin(), plan.node_ids.end());
   for (const auto& group : group_frames(records)) {
     ++out.frames_total;
@@ -231,7 +221,7 @@ Table make_table(const Plan& plan, const Indexed& have) {
       Row r;
       r.view = v;
       r.reference = true;
-      r.setting = setting_of(plan.config.reference_params);
+      r.setting = plan.config.reference_params;
       r.summary = ref;
       r.rel_perf = 1.0;
       table.rows.push_back(r);
@@ -295,15 +285,23 @@ Table make_table(const Plan& plan, const Indexed& have) {
 Status write_table_csv(const std::string& path, const Plan& plan, const Table& table) {
   std::ofstream out(path);
   if (!out) return make_error("cannot write '" + path + "'");
-  out << "view,view_index,kind,order,sampleDist,imageFactor,ert,ess,adaptive,shading,essGrid,pregrad,frames,time_ms,frame_ms,"
-         "relPerf,psnr,mssim,reference_ms,predicted_ms,pareto_mssim,pareto_psnr\n";
+  // The sweepable parameters' columns come from the table: ranged ones by
+  // value, toggles 0/1 under their toggle names.
+  out << "view,view_index,kind,order";
+  for (const auto& row : render_param_table()) {
+    if (row.sweep == SweepUse::Range) out << ',' << row.key;
+  }
+  for (Toggle t : all_toggles()) out << ',' << t->toggle_name();
+  out << ",frames,time_ms,frame_ms,relPerf,psnr,mssim,reference_ms,predicted_ms,pareto_mssim,pareto_psnr\n";
   for (const auto& r : table.rows) {
     const auto b = [](bool x) { return x ? "1" : "0"; };
     out << plan.config.views[r.view].name << ',' << r.view << ',' << (r.reference ? "reference" : "setting") << ','
-        << r.order << ',' << num(r.setting.sample_dist) << ',' << num(r.setting.image_factor) << ','
-        << b(r.setting.ert) << ',' << b(r.setting.ess) << ',' << b(r.setting.adaptive) << ','
-        << b(r.setting.shading) << ',' << b(r.setting.ess_grid) << ',' << b(r.setting.pregrad) << ','
-        << r.summary.frames << ',' << fmt(r.summary.time_ms, 4) << ','
+        << r.order;
+    for (const auto& row : render_param_table()) {
+      if (row.sweep == SweepUse::Range) out << ',' << num(row.get(r.setting, 0));
+    }
+    for (Toggle t : all_toggles()) out << ',' << b(toggle_state(*t, r.setting));
+    out << ',' << r.summary.frames << ',' << fmt(r.summary.time_ms, 4) << ','
         << fmt(r.summary.frame_ms, 4) << ',' << fmt(r.rel_perf, 4) << ',' << fmt(r.summary.psnr, 4) << ','
         << fmt(r.summary.mssim, 6) << ',' << fmt(r.summary.reference_ms, 2) << ',' << fmt(r.predicted_ms, 4) << ','
         << b(r.pareto_mssim) << ',' << b(r.pareto_psnr) << '\n';

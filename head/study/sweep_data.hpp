@@ -55,7 +55,7 @@ struct Plan {
   ViewsConfig config;
   Grid grid;
   std::vector<Camera> cameras;         // per view
-  std::vector<Setting> settings;       // the grid in setting order
+  std::vector<RenderParams> settings;  // the grid in setting order
   std::vector<std::string> node_ids;   // every node of the wall
 };
 Result<Plan> make_plan(const ViewsConfig& config, const Grid& grid, const std::vector<std::string>& node_ids);
@@ -87,7 +87,7 @@ struct Row {
   std::size_t view = 0;
   bool reference = false;
   std::size_t order = 0;  // the setting's index in the grid (reference rows: 0)
-  Setting setting;
+  RenderParams setting;
   Summary summary;
   std::optional<double> rel_perf;       // the view's reference time / this time
   std::optional<double> predicted_ms;   // multiplicative model from the grid's axes (see MultiplicativeCheck)
@@ -120,7 +120,7 @@ std::string table_markdown(const Plan& plan, const Table& table);
 struct GridChoice {
   bool found = false;
   std::size_t order = 0;
-  Setting setting;
+  RenderParams setting;
   double worst_quality = 0.0;
   double worst_time_ms = 0.0;
 };

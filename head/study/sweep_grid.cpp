@@ -5,8 +5,6 @@
 #include <cmath>
 #include <sstream>
 
-#include <nlohmann/json.hpp>
-
 namespace voltune::sweep {
 
 namespace {
@@ -95,126 +93,59 @@ Result<std::vector<double>> parse_grid(std::string_view text, const std::string&
   return values;
 }
 
-std::string_view to_string(Toggle t) {
-  switch (t) {
-    case Toggle::Ert: return "ert";
-    case Toggle::Ess: return "ess";
-    case Toggle::Adaptive: return "adaptive";
-    case Toggle::Shading: return "shading";
-    case Toggle::EssGrid: return "essGrid";
-    case Toggle::Pregrad: return "pregrad";
+std::vector<Toggle> all_toggles() {
+  std::vector<Toggle> out;
+  for (const auto& row : render_param_table()) {
+    if (row.sweep == SweepUse::Toggle) out.push_back(&row);
   }
-  return "?";
+  return out;
 }
 
 Result<std::vector<Toggle>> parse_toggles(std::string_view text, const std::string& what) {
   std::vector<Toggle> out;
   if (trim(text).empty()) return out;
+  const std::vector<Toggle> known = all_toggles();
   for (const auto part : split(text, ',')) {
     const std::string_view name = trim(part);
-    bool found = false;
-    for (Toggle t : kAllToggles) {
-      if (name != to_string(t)) continue;
-      if (std::find(out.begin(), out.end(), t) != out.end()) {
-        return make_error(what + ": '" + std::string(name) + "' is listed twice");
-      }
-      out.push_back(t);
-      found = true;
+    const auto it = std::find_if(known.begin(), known.end(), [&](Toggle t) { return t->toggle_name() == name; });
+    if (it == known.end()) {
+      std::string list;
+      for (Toggle t : known) list += (list.empty() ? "" : ", ") + std::string(t->toggle_name());
+      return make_error(what + ": unknown toggle '" + std::string(name) + "' (" + list + ")");
     }
-    if (!found) {
-      return make_error(what + ": unknown toggle '" + std::string(name) + "' (ert, ess, adaptive, shading, essGrid, pregrad)");
+    if (std::find(out.begin(), out.end(), *it) != out.end()) {
+      return make_error(what + ": '" + std::string(name) + "' is listed twice");
     }
+    out.push_back(*it);
   }
   return out;
 }
 
-bool Setting::get(Toggle t) const {
-  switch (t) {
-    case Toggle::Ert: return ert;
-    case Toggle::Ess: return ess;
-    case Toggle::Adaptive: return adaptive;
-    case Toggle::Shading: return shading;
-    case Toggle::EssGrid: return ess_grid;
-    case Toggle::Pregrad: return pregrad;
-  }
-  return false;
-}
-
-void Setting::set(Toggle t, bool on) {
-  switch (t) {
-    case Toggle::Ert: ert = on; break;
-    case Toggle::Ess: ess = on; break;
-    case Toggle::Adaptive: adaptive = on; break;
-    case Toggle::Shading: shading = on; break;
-    case Toggle::EssGrid: ess_grid = on; break;
-    case Toggle::Pregrad: pregrad = on; break;
-  }
-}
-
-bool same_setting(const Setting& a, const Setting& b) {
-  return close(a.sample_dist, b.sample_dist) && close(a.image_factor, b.image_factor) && a.ert == b.ert &&
-         a.ess == b.ess && a.adaptive == b.adaptive && a.shading == b.shading && a.ess_grid == b.ess_grid &&
-         a.pregrad == b.pregrad;
-}
-
-std::string label(const Setting& s) {
-  std::string out = "sd=" + number_text(s.sample_dist) + " f=" + number_text(s.image_factor);
-  for (Toggle t : kAllToggles) {
-    out += s.get(t) ? " " : " -";
-    out += to_string(t);
+std::string toggles_text(const RenderParams& p) {
+  std::string out;
+  for (Toggle t : all_toggles()) {
+    if (!out.empty()) out += ' ';
+    if (!toggle_state(*t, p)) out += '-';
+    out += t->toggle_name();
   }
   return out;
 }
 
-nlohmann::json to_json(const Setting& s) {
-  return {{"sampleDist", s.sample_dist}, {"imageFactor", s.image_factor}, {"ert", s.ert},
-          {"ess", s.ess},                {"adaptive", s.adaptive},        {"shading", s.shading},
-          {"essGrid", s.ess_grid},       {"pregrad", s.pregrad}};
-}
-
-Setting setting_of(const RenderParams& p) {
-  return {p.sample_dist, p.image_factor, p.ert, p.ess, p.adaptive, p.shading, p.ess_grid,
-          p.gradients != GradientSource::Central};
-}
-
-RenderParams apply_setting(const RenderParams& base, const Setting& s) {
-  RenderParams p = base;
-  p.sample_dist = s.sample_dist;
-  p.image_factor = s.image_factor;
-  p.ert = s.ert;
-  p.ess = s.ess;
-  p.adaptive = s.adaptive;
-  p.shading = s.shading;
-  p.ess_grid = s.ess_grid;
-  // pregrad on keeps what the base asked (auto or precomputed); off is the paper's central differences.
-  if (!s.pregrad) p.gradients = GradientSource::Central;
-  else if (base.gradients == GradientSource::Central) p.gradients = GradientSource::Auto;
-  return p;
-}
-
-bool same_params(const RenderParams& a, const RenderParams& b) {
-  return same_setting(setting_of(a), setting_of(b)) && close(a.ert_threshold, b.ert_threshold) &&
-         a.ess_factor == b.ess_factor && close(a.background.x, b.background.x) &&
-         close(a.background.y, b.background.y) && close(a.background.z, b.background.z) &&
-         close(a.lighting.ambient, b.lighting.ambient) && close(a.lighting.diffuse, b.lighting.diffuse) &&
-         close(a.lighting.specular, b.lighting.specular) && close(a.lighting.shininess, b.lighting.shininess);
-}
-
-std::vector<Setting> toggle_combinations(const Setting& base, const std::vector<Toggle>& toggles) {
-  std::vector<Setting> out;
+std::vector<RenderParams> toggle_combinations(const RenderParams& base, const std::vector<Toggle>& toggles) {
+  std::vector<RenderParams> out;
   const std::size_t n = std::size_t{1} << toggles.size();
   out.reserve(n);
   for (std::size_t mask = 0; mask < n; ++mask) {
-    Setting s = base;
+    RenderParams s = base;
     for (std::size_t i = 0; i < toggles.size(); ++i) {
-      if ((mask >> i) & 1U) s.set(toggles[i], !base.get(toggles[i]));
+      if ((mask >> i) & 1U) set_toggle(*toggles[i], s, !toggle_state(*toggles[i], base));
     }
     out.push_back(s);
   }
   return out;
 }
 
-Result<std::vector<Setting>> grid_settings(const Grid& grid, const RenderParams& base) {
+Result<std::vector<RenderParams>> grid_settings(const Grid& grid, const RenderParams& base) {
   if (grid.sample_dists.empty()) return make_error("--sample-dist: no values");
   if (grid.image_factors.empty()) return make_error("--image-factor: no values");
   for (double v : grid.sample_dists) {
@@ -232,12 +163,12 @@ Result<std::vector<Setting>> grid_settings(const Grid& grid, const RenderParams&
     return make_error("the grid has " + std::to_string(total) + " settings, more than " +
                       std::to_string(kMaxGridPoints));
   }
-  std::vector<Setting> out;
+  std::vector<RenderParams> out;
   out.reserve(total);
-  for (const Setting& combo : toggle_combinations(setting_of(base), grid.toggles)) {
+  for (const RenderParams& combo : toggle_combinations(base, grid.toggles)) {
     for (double sd : grid.sample_dists) {
       for (double f : grid.image_factors) {
-        Setting s = combo;
+        RenderParams s = combo;
         s.sample_dist = sd;
         s.image_factor = f;
         out.push_back(s);

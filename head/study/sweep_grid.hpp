@@ -1,15 +1,13 @@
 #pragma once
 // The parameter grid of `voltune-head sweep` and `tune`: value lists
-// ("0.5,1,2" or "A:B:STEP"), the on/off toggles (ert, ess, adaptive,
-// shading), and one point of the grid (a Setting) with its conversion to and
-// from RenderParams. Docs: docs/study.md.
+// ("0.5,1,2" or "A:B:STEP"), the on/off toggles (the render-parameter
+// table's sweepable switches), and the grid's points as RenderParams.
+// Docs: docs/study.md.
 #include <array>
 #include <cstddef>
 #include <string>
 #include <string_view>
 #include <vector>
-
-#include <nlohmann/json_fwd.hpp>
 
 #include "common/render_params.hpp"
 #include "common/result.hpp"
@@ -26,53 +24,31 @@ inline constexpr std::size_t kMaxGridPoints = 10000;
 // `what` names the flag in errors ("--sample-dist: ...").
 Result<std::vector<double>> parse_grid(std::string_view text, const std::string& what);
 
-// essGrid: occupancy-grid leaps; pregrad: precomputed gradients (off: the
-// paper's central differences) -- docs/raycaster.md.
-enum class Toggle { Ert, Ess, Adaptive, Shading, EssGrid, Pregrad };
-inline constexpr std::array<Toggle, 6> kAllToggles = {Toggle::Ert,     Toggle::Ess,     Toggle::Adaptive,
-                                                      Toggle::Shading, Toggle::EssGrid, Toggle::Pregrad};
-std::string_view to_string(Toggle t);
-// "ert,ess,adaptive,shading,essGrid,pregrad" (any subset, any order, no duplicates); "" is
-// the empty list.
+// The toggles a sweep may switch: the render-parameter table's rows with
+// SweepUse::Toggle (ert, ess, adaptive, shading, essGrid, pregrad), in table order.
+using Toggle = const ParamRow*;
+std::vector<Toggle> all_toggles();
+// A list of toggle names ("ert,essGrid"; any subset, any order, no
+// duplicates); "" is the empty list.
 Result<std::vector<Toggle>> parse_toggles(std::string_view text, const std::string& what);
+// "ert ess -adaptive shading essGrid pregrad": every toggle's state ("-": off).
+std::string toggles_text(const RenderParams& p);
 
-// One point of the grid: the two continuous knobs and the four switches.
-struct Setting {
-  double sample_dist = 0.5;
-  double image_factor = 1.0;
-  bool ert = true, ess = true, adaptive = true, shading = true;
-  bool ess_grid = true, pregrad = true;
+// The toggle states of a grid: 2^toggles.size() combinations, the base's
+// states first (then each named toggle flipped, binary counting with the
+// first toggle as the lowest bit). With no toggles: {base}.
+std::vector<RenderParams> toggle_combinations(const RenderParams& base, const std::vector<Toggle>& toggles);
 
-  bool get(Toggle t) const;
-  void set(Toggle t, bool on);
-};
-
-// Equal knobs within a relative 1e-9 and equal switches.
-bool same_setting(const Setting& a, const Setting& b);
-// "sd=0.5 f=1 ert ess adaptive shading" (switches off are prefixed "-").
-std::string label(const Setting& s);
-nlohmann::json to_json(const Setting& s);
-
-Setting setting_of(const RenderParams& p);
-// `base` with the setting's knobs and switches; every other field from base.
-RenderParams apply_setting(const RenderParams& base, const Setting& s);
-// Every field equal (doubles within a relative 1e-9): a record's params
-// against the params a sweep sent.
-bool same_params(const RenderParams& a, const RenderParams& b);
-
-// The toggle states of a grid: 2^toggles.size() combinations, the base
-// setting's states first (then each named toggle flipped, binary counting
-// with the first toggle as the lowest bit). With no toggles: {base}.
-std::vector<Setting> toggle_combinations(const Setting& base, const std::vector<Toggle>& toggles);
-
-// Every combination in "setting order": toggle combinations outermost (in
-// the order above), then sample distances, then image factors, each in the
-// order given. Validates each against RenderParams' ranges.
+// The grid's points, each a whole RenderParams: toggle combinations
+// outermost (in the order above), then sample distances, then image
+// factors, each in the order given (sampleDist and imageFactor are the
+// table's SweepUse::Range rows, the tuner's model assumes these two).
+// Validates each against the table's ranges.
 struct Grid {
   std::vector<double> sample_dists;
   std::vector<double> image_factors;
   std::vector<Toggle> toggles;
 };
-Result<std::vector<Setting>> grid_settings(const Grid& grid, const RenderParams& base);
+Result<std::vector<RenderParams>> grid_settings(const Grid& grid, const RenderParams& base);
 
 }  // namespace voltune::sweep

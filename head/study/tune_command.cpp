@@ -181,12 +181,12 @@ int run_tune_command(const TuneCommandOptions& o) {
   }
   std::printf("\nrequired speedup: %.2f (slowest reference / budget %.2f ms)\n", r.required_speedup, o.budget_ms);
   if (r.verified) {
-    std::printf("choice: %s  (verified on every view with fresh frames)\n", sweep::label(r.choice).c_str());
+    std::printf("choice: %s  (verified on every view with fresh frames)\n", params_label(r.choice).c_str());
   } else if (r.found) {
     std::printf("choice%s: %s\n", options.verify ? " (NOT verified, see the note)" : " (not verified: --no-verify)",
-                sweep::label(r.choice).c_str());
+                params_label(r.choice).c_str());
   } else {
-    std::printf("no setting meets the budget; fastest: %s\n", sweep::label(r.choice).c_str());
+    std::printf("no setting meets the budget; fastest: %s\n", params_label(r.choice).c_str());
   }
   std::printf("| view | time_ms | relPerf | PSNR dB | MS-SSIM |\n|---|---|---|---|---|\n");
   for (std::size_t v = 0; v < r.per_view.size(); ++v) {

@@ -13,7 +13,7 @@ Result<Replay> load_replay(const sweep::Plan& plan, const std::string& sweep_dir
 }
 
 MeasureFn replay_measure(const Replay& replay) {
-  return [&replay](std::size_t view, const std::optional<Setting>& setting) -> Result<Measurement> {
+  return [&replay](std::size_t view, const std::optional<RenderParams>& setting) -> Result<Measurement> {
     const std::string& name = replay.plan.config.views.at(view).name;
     if (!setting) {
       const auto& frames = replay.frames.reference.at(view);
@@ -22,12 +22,12 @@ MeasureFn replay_measure(const Replay& replay) {
       return Measurement{s.time_ms, s.psnr.value_or(0.0), s.mssim.value_or(0.0), static_cast<std::uint32_t>(s.frames)};
     }
     for (std::size_t k = 0; k < replay.plan.settings.size(); ++k) {
-      if (!sweep::same_setting(replay.plan.settings[k], *setting)) continue;
+      if (!same_params(replay.plan.settings[k], *setting)) continue;
       const auto& frames = replay.frames.frames.at(view).at(k);
       if (frames.empty()) break;
       return measurement_of(frames);
     }
-    return make_error("--replay: the sweep has no frames of " + sweep::label(*setting) + " at view '" + name + "'");
+    return make_error("--replay: the sweep has no frames of " + params_label(*setting) + " at view '" + name + "'");
   };
 }
 

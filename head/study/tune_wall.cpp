@@ -6,7 +6,7 @@ Space default_space(const RenderParams& base) {
   Space s;
   s.sample_dists = {0.5, 0.75, 1.0, 1.5, 2.0, 3.0, 4.0};
   s.image_factors = {1.0, 1.25, 1.5, 2.0, 2.5, 3.0, 4.0};
-  s.base = sweep::setting_of(base);
+  s.base = base;
   return s;
 }
 
@@ -19,8 +19,8 @@ Result<Measurement> measurement_of(const std::vector<sweep::FrameSample>& frames
 
 Result<TuneResult> tune_on_wall(sweep::WallMeasurer& measurer, const RenderParams& params, const Space& space,
                                 const Options& options, const ProgressFn& progress) {
-  const MeasureFn measure = [&](std::size_t view, const std::optional<Setting>& setting) -> Result<Measurement> {
-    const RenderParams p = setting ? sweep::apply_setting(params, *setting) : measurer.scene().reference_params;
+  const MeasureFn measure = [&](std::size_t view, const std::optional<RenderParams>& setting) -> Result<Measurement> {
+    const RenderParams p = setting ? *setting : measurer.scene().reference_params;
     const std::uint32_t frames = setting ? options.frames_per_setting : options.reference_frames;
     auto samples = measurer.measure(view, p, frames);
     if (!samples) return samples.error();

@@ -21,7 +21,7 @@
 //    the wall, so it does not care how the frames were obtained.
 //
 // Either way, afterwards the wall shows the last setting measured: set the
-// chosen one (sweep::apply_setting(params, result->choice)) or the user's.
+// chosen one (result->choice, whole parameters) or the user's.
 #include <cstdint>
 #include <vector>
 
@@ -40,7 +40,7 @@ Space default_space(const RenderParams& base);
 // an Error when a frame has no quality (no reference captured at that view).
 Result<Measurement> measurement_of(const std::vector<sweep::FrameSample>& frames);
 
-// Measures through `measurer`: a setting as apply_setting(params, setting),
+// Measures through `measurer`: a setting as it is (whole RenderParams),
 // the reference with the scene's reference_params; frames_per_setting and
 // reference_frames frames each (medians over them).
 Result<TuneResult> tune_on_wall(sweep::WallMeasurer& measurer, const RenderParams& params, const Space& space,

@@ -65,8 +65,8 @@ class Search {
   std::size_t gi_of(std::size_t p) const { return p / (ns_ * nf_); }
   std::size_t si_of(std::size_t p) const { return (p / nf_) % ns_; }
   std::size_t fi_of(std::size_t p) const { return p % nf_; }
-  Setting setting(std::size_t p) const {
-    Setting x = g_[gi_of(p)];
+  RenderParams setting(std::size_t p) const {
+    RenderParams x = g_[gi_of(p)];
     x.sample_dist = s_[si_of(p)];
     x.image_factor = f_[fi_of(p)];
     return x;
@@ -84,7 +84,7 @@ class Search {
   }
   double correction(std::size_t gi) const { return ratios_[gi].empty() ? 1.0 : median(ratios_[gi]); }
 
-  Result<Measurement> call(std::size_t v, const std::optional<Setting>& s, const std::string& phase,
+  Result<Measurement> call(std::size_t v, const std::optional<RenderParams>& s, const std::string& phase,
                            std::optional<double> predicted);
   // Measures what is missing of point p, slowest predicted view first, and
   // stops at the first view over budget. true: every view within budget.
@@ -133,7 +133,7 @@ class Search {
   const MeasureFn& measure_;
   const ProgressFn& progress_;
   std::vector<double> s_, f_;
-  std::vector<Setting> g_;
+  std::vector<RenderParams> g_;
   std::size_t ns_ = 0, nf_ = 0, ng_ = 0, nv_ = 0;
   std::size_t critical_ = 0;  // the slowest view at the anchor
   std::vector<double> t_anchor_, r_s_, r_f_, r_g_;
@@ -149,7 +149,7 @@ class Search {
   std::vector<std::pair<double, double>> model_pairs_;
 };
 
-Result<Measurement> Search::call(std::size_t v, const std::optional<Setting>& s, const std::string& phase,
+Result<Measurement> Search::call(std::size_t v, const std::optional<RenderParams>& s, const std::string& phase,
                                  std::optional<double> predicted) {
   if (stop_) return make_error("stopped");
   if (opt_.max_evaluations > 0 && result_.evaluations >= opt_.max_evaluations) {
@@ -169,7 +169,7 @@ Result<Measurement> Search::call(std::size_t v, const std::optional<Setting>& s,
     p.evaluations = result_.evaluations;
     p.frames = result_.frames;
     p.estimated_evaluations = result_.evaluations + (open_rows() * 3 / 2 + 1) * nv_ + (opt_.verify ? nv_ : 0);
-    p.detail = (s ? sweep::label(*s) : std::string("reference")) + " @ view " + std::to_string(v);
+    p.detail = (s ? params_label(*s) : std::string("reference")) + " @ view " + std::to_string(v);
     if (!progress_(p)) {
       stop_ = true;
       result_.cancelled = true;
@@ -506,7 +506,7 @@ nlohmann::json to_json(const TuneResult& r, Metric metric) {
   nlohmann::json log = nlohmann::json::array();
   for (const auto& e : r.log) {
     log.push_back({{"view", e.view},
-                   {"setting", e.setting ? sweep::to_json(*e.setting) : nlohmann::json("reference")},
+                   {"setting", e.setting ? sweep_json(*e.setting) : nlohmann::json("reference")},
                    {"phase", e.phase},
                    {"time_ms", e.measured.time_ms},
                    {"predicted_ms", e.predicted_ms ? nlohmann::json(*e.predicted_ms) : nlohmann::json(nullptr)},
@@ -519,7 +519,7 @@ nlohmann::json to_json(const TuneResult& r, Metric metric) {
           {"feasible", r.feasible},
           {"verified", r.verified},
           {"cancelled", r.cancelled},
-          {"choice", sweep::to_json(r.choice)},
+          {"choice", sweep_json(r.choice)},
           {"per_view", per_view},
           {"worst_quality", number_or_inf(r.worst_quality)},
           {"worst_time_ms", r.worst_time_ms},

@@ -43,7 +43,6 @@
 
 namespace voltune::tune {
 
-using sweep::Setting;
 using sweep::Toggle;
 
 enum class Metric { Mssim, Psnr };
@@ -61,13 +60,13 @@ struct Measurement {
 // Measure `setting` (nullopt: the reference parameters) at view `view`.
 // Each call renders new frames (the tuner asks twice for a point only to
 // verify its choice). An Error stops the search and is returned by run_tuner().
-using MeasureFn = std::function<Result<Measurement>(std::size_t view, const std::optional<Setting>& setting)>;
+using MeasureFn = std::function<Result<Measurement>(std::size_t view, const std::optional<RenderParams>& setting)>;
 
 struct Space {
   std::vector<double> sample_dists;   // candidate values (any order; sorted inside)
   std::vector<double> image_factors;
   std::vector<Toggle> toggles;        // searched on/off; the others stay as in base
-  Setting base;                       // toggle states of the anchor and of toggles not searched
+  RenderParams base;                  // every other parameter, and the anchor's toggle states
 };
 
 struct Options {
@@ -92,7 +91,7 @@ struct Options {
 // One call of MeasureFn.
 struct Evaluation {
   std::size_t view = 0;
-  std::optional<Setting> setting;      // nullopt: reference
+  std::optional<RenderParams> setting;  // nullopt: reference
   Measurement measured;
   std::string phase;                   // "reference", "anchor", "axis", "bound", "search", "recheck", "verify", "fastest"
   std::optional<double> predicted_ms;  // the multiplicative model's time (search and verify)
@@ -120,7 +119,7 @@ struct TuneResult {
   bool feasible = false;        // found, and it passed verification (when verifying)
   bool verified = false;        // the choice was re-measured and still met the budget
   bool cancelled = false;
-  Setting choice;               // found: the best (verified or not); otherwise the fastest setting measured
+  RenderParams choice;          // found: the best (verified or not); otherwise the fastest setting measured
   std::vector<Measurement> per_view;  // the choice on every view (the verification when there was one)
   double worst_quality = 0.0;   // min over views of the metric
   double worst_time_ms = 0.0;   // max over views

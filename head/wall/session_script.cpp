@@ -35,55 +35,6 @@ OrbitSpec interpolate(const std::vector<OrbitSpec>& path, double t) {
           lerp(path[i].distance, path[i + 1].distance)};
 }
 
-Result<RenderParams> apply_params(const RenderParams& base, const nlohmann::json& o, const std::string& what) {
-  if (o.is_null()) return base;
-  if (!o.is_object()) return make_error(what + ": params must be an object");
-  RenderParams p = base;
-  for (const auto& [key, v] : o.items()) {
-    const std::string at = what + "." + key;
-    const auto number = [&](double& out) -> Status {
-      if (!v.is_number()) return make_error(at + ": must be a number");
-      out = v.get<double>();
-      return ok_status();
-    };
-    const auto flag = [&](bool& out) -> Status {
-      if (!v.is_boolean()) return make_error(at + ": must be true or false");
-      out = v.get<bool>();
-      return ok_status();
-    };
-    Status s = ok_status();
-    if (key == "sampleDist") s = number(p.sample_dist);
-    else if (key == "imageFactor") s = number(p.image_factor);
-    else if (key == "ertThreshold") s = number(p.ert_threshold);
-    else if (key == "ert") s = flag(p.ert);
-    else if (key == "ess") s = flag(p.ess);
-    else if (key == "adaptive") s = flag(p.adaptive);
-    else if (key == "shading") s = flag(p.shading);
-    else if (key == "essGrid") s = flag(p.ess_grid);
-    else if (key == "gradients") {
-      if (!v.is_string()) return make_error(at + ": must be \"auto\", \"central\" or \"precomputed\"");
-      auto g = parse_gradient_source(v.get<std::string>());
-      if (!g) return make_error(at + ": " + g.error().message);
-      p.gradients = *g;
-    }
-    else if (key == "essFactor") {
-      if (!v.is_number_unsigned()) return make_error(at + ": must be a whole number >= 1");
-      p.ess_factor = static_cast<std::uint32_t>(std::min<std::uint64_t>(v.get<std::uint64_t>(), 1u << 20));
-    } else if (key == "background") {
-      if (!v.is_array() || v.size() != 3 || !v[0].is_number() || !v[1].is_number() || !v[2].is_number()) {
-        return make_error(at + ": must be [r, g, b]");
-      }
-      p.background = {v[0].get<double>(), v[1].get<double>(), v[2].get<double>()};
-    } else {
-      return make_error(at + ": unknown parameter (sampleDist, imageFactor, ert, ertThreshold, ess, essFactor, "
-                             "adaptive, shading, essGrid, gradients, background)");
-    }
-    if (!s) return s.error();
-  }
-  if (auto s = validate(p); !s) return make_error(what + ": " + s.error().message);
-  return p;
-}
-
 namespace {
 
 Result<std::vector<OrbitSpec>> read_path(const nlohmann::json& v, const std::string& what) {

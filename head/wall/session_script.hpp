@@ -57,7 +57,5 @@ Result<OrbitSpec> parse_orbit(std::string_view text, const std::string& what);
 Camera camera_at(const OrbitSpec& orbit, const Box& box);
 // Linear in azimuth, elevation and distance; t in [0, 1] over the path.
 OrbitSpec interpolate(const std::vector<OrbitSpec>& path, double t);
-// `base` with the keys of a partial params object replaced; validated.
-Result<RenderParams> apply_params(const RenderParams& base, const nlohmann::json& overrides, const std::string& what);
 
 }  // namespace voltune

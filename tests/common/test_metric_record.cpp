@@ -284,40 +284,36 @@ TEST_CASE("Reading a metric record is strict and names the field", "[common.reco
       INFO(key);
       json j = to_json(r);
       j.erase(key);
-      CHECK(error_of(j) == std::string("src:1: missing field '") + key + "'");
+      CHECK(error_of(j) == std::string("src:1: ") + key + ": missing");
     }
     json j = to_json(r);
     j["params"]["lighting"].erase("shininess");
-    CHECK(error_of(j) == "src:1: missing field 'params.lighting.shininess'");
+    CHECK(error_of(j) == "src:1: params.lighting.shininess: missing");
   }
   SECTION("wrong types") {
-    CHECK(error_of(with(r, P("/samples"), "12")) ==
-          "src:1: field 'samples' must be an unsigned integer or null");
-    CHECK(error_of(with(r, P("/samples"), -1)) == "src:1: field 'samples' must be an unsigned integer or null");
-    CHECK(error_of(with(r, P("/samples"), 1.5)) ==
-          "src:1: field 'samples' must be an unsigned integer or null");
-    CHECK(error_of(with(r, P("/frame_id"), nullptr)) == "src:1: field 'frame_id' must be an unsigned integer");
+    // One reader for every JSON input of the project (strict_json.hpp): "source: field.path: what".
+    CHECK(error_of(with(r, P("/samples"), "12")) == "src:1: samples: must be a non-negative integer, got \"12\"");
+    CHECK(error_of(with(r, P("/samples"), -1)) == "src:1: samples: must be a non-negative integer, got -1");
+    CHECK(error_of(with(r, P("/samples"), 1.5)) == "src:1: samples: must be a non-negative integer, got 1.5");
+    CHECK(error_of(with(r, P("/frame_id"), nullptr)) == "src:1: frame_id: must be a non-negative integer, got null");
     CHECK(error_of(with(r, P("/subgroup_size"), std::uint64_t{1} << 32)) ==
-          "src:1: field 'subgroup_size' must be an unsigned 32-bit integer");
-    CHECK(error_of(with(r, P("/start_ns"), kMaxU64)) == "src:1: field 'start_ns' must be an integer");
-    CHECK(error_of(with(r, P("/node"), 3)) == "src:1: field 'node' must be a string");
+          "src:1: subgroup_size: 4294967296 is out of range [0, 4294967295]");
+    CHECK(error_of(with(r, P("/start_ns"), kMaxU64)) == "src:1: start_ns: must be an integer, got 18446744073709551615");
+    CHECK(error_of(with(r, P("/node"), 3)) == "src:1: node: must be a string, got 3");
     CHECK(error_of(with(r, P("/psnr"), "Infinity")) ==
-          "src:1: field 'psnr' must be a number, \"inf\", \"-inf\" or null");
-    CHECK(error_of(with(r, P("/variant_notes"), json::array({"a", 1}))) ==
-          "src:1: field 'variant_notes' must be an array of strings");
-    CHECK(error_of(with(r, P("/params/ert"), 1)) == "src:1: field 'params.ert' must be true or false");
-    CHECK(error_of(with(r, P("/params/lighting/ambient"), "x")).find("'params.lighting.ambient'") !=
-          std::string::npos);
-    CHECK(error_of(with(r, P("/params/essFactor"), -6)).find("'params.essFactor'") != std::string::npos);
-    CHECK(error_of(with(r, P("/camera/eye"), json::array({1, 2}))) ==
-          "src:1: field 'camera.eye' must be an array of 3 numbers");
-    CHECK(error_of(with(r, P("/camera"), json::array())) == "src:1: field 'camera' must be an object");
+          "src:1: psnr: must be a number, \"inf\", \"-inf\" or null, got \"Infinity\"");
+    CHECK(error_of(with(r, P("/variant_notes"), json::array({"a", 1}))) == "src:1: variant_notes[1]: must be a string");
+    CHECK(error_of(with(r, P("/params/ert"), 1)) == "src:1: params.ert: must be true or false, got 1");
+    CHECK(error_of(with(r, P("/params/lighting/ambient"), "x")).find("params.lighting.ambient: ") != std::string::npos);
+    CHECK(error_of(with(r, P("/params/essFactor"), -6)).find("params.essFactor: ") != std::string::npos);
+    CHECK(error_of(with(r, P("/camera/eye"), json::array({1, 2}))) == "src:1: camera.eye: must be an array of 3 numbers");
+    CHECK(error_of(with(r, P("/camera"), json::array())) == "src:1: camera: must be a JSON object, got []");
     CHECK(error_of(with(r, P("/wall"), json::array({1, 2, 3}))) ==
-          "src:1: field 'wall' must be an array of 2 unsigned 32-bit integers");
-    CHECK(error_of(with(r, P("/tile/1"), -1)).find("'tile'") != std::string::npos);
-    CHECK(error_of(with(r, P("/lowres/origin"), "0,0")).find("'lowres.origin'") != std::string::npos);
-    CHECK(error_of(with(r, P("/mssim_scales"), 5.0)).find("'mssim_scales'") != std::string::npos);
-    CHECK(error_of(with(r, P("/clock"), "CLOCK_REALTIME")).find("'clock'") != std::string::npos);
+          "src:1: wall: must be an array of 2 unsigned 32-bit integers");
+    CHECK(error_of(with(r, P("/tile/1"), -1)).find("tile[1]: ") != std::string::npos);
+    CHECK(error_of(with(r, P("/lowres/origin"), "0,0")).find("lowres.origin: ") != std::string::npos);
+    CHECK(error_of(with(r, P("/mssim_scales"), 5.0)).find("mssim_scales: ") != std::string::npos);
+    CHECK(error_of(with(r, P("/clock"), "CLOCK_REALTIME")).find("clock: ") != std::string::npos);
     CHECK(error_of(json::array()) == "src:1: a metric record must be a JSON object");
   }
   SECTION("versions") {

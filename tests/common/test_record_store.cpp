@@ -202,7 +202,7 @@ TEST_CASE("JSON Lines: bad lines in the middle are reported with their line", "[
   CHECK(read->records[2].frame_id == 3);
   REQUIRE(read->skipped.size() == 3);
   CHECK(read->skipped[0].rfind(path + ":2: not valid JSON", 0) == 0);
-  CHECK(read->skipped[1] == path + ":6: missing field 'samples'");
+  CHECK(read->skipped[1] == path + ":6: samples: missing");
   CHECK(read->skipped[2] == path + ":7: a metric record must be a JSON object");
 }
 

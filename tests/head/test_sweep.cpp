@@ -4,6 +4,8 @@
 // check, the grid's best setting for a budget, the progress line.
 #include <catch2/catch.hpp>
 
+#include <tuple>
+
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -147,30 +149,33 @@ TEST_CASE("sweep grid: bad input names the flag", "[head.sweep]") {
 TEST_CASE("sweep grid: toggles and settings in setting order", "[head.sweep]") {
   auto t = parse_toggles("ert, shading", "--toggle");
   REQUIRE(t);
-  CHECK(*t == std::vector<Toggle>{Toggle::Ert, Toggle::Shading});
+  CHECK(*t == std::vector<Toggle>{find_param("ert"), find_param("shading")});
   CHECK(parse_toggles("", "--toggle")->empty());
   CHECK(parse_toggles("ert,ert", "--toggle").error().message == "--toggle: 'ert' is listed twice");
   CHECK(parse_toggles("ert,gamma", "--toggle").error().message ==
         "--toggle: unknown toggle 'gamma' (ert, ess, adaptive, shading, essGrid, pregrad)");
 
   RenderParams base;  // ert, ess, adaptive, shading on
-  auto settings = grid_settings({{0.5, 1.0}, {1.0, 2.0, 4.0}, {Toggle::Ert, Toggle::Shading}}, base);
+  auto settings = grid_settings({{0.5, 1.0}, {1.0, 2.0, 4.0}, *t}, base);
   REQUIRE(settings);
   REQUIRE(settings->size() == 2 * 3 * 4);
   // Toggle combinations outermost, the base states first; then sampleDist, then imageFactor.
-  CHECK(same_setting((*settings)[0], {0.5, 1.0, true, true, true, true}));
-  CHECK(same_setting((*settings)[1], {0.5, 2.0, true, true, true, true}));
-  CHECK(same_setting((*settings)[3], {1.0, 1.0, true, true, true, true}));
-  CHECK(same_setting((*settings)[6], {0.5, 1.0, false, true, true, true}));
-  CHECK(same_setting((*settings)[12], {0.5, 1.0, true, true, true, false}));
-  CHECK(same_setting((*settings)[23], {1.0, 4.0, false, true, true, false}));
-  CHECK(label((*settings)[23]) == "sd=1 f=4 -ert ess adaptive -shading essGrid pregrad");
+  const auto knobs = [](const RenderParams& p) {
+    return std::tuple(p.sample_dist, p.image_factor, p.ert, p.ess, p.adaptive, p.shading);
+  };
+  CHECK(knobs((*settings)[0]) == std::tuple(0.5, 1.0, true, true, true, true));
+  CHECK(knobs((*settings)[1]) == std::tuple(0.5, 2.0, true, true, true, true));
+  CHECK(knobs((*settings)[3]) == std::tuple(1.0, 1.0, true, true, true, true));
+  CHECK(knobs((*settings)[6]) == std::tuple(0.5, 1.0, false, true, true, true));
+  CHECK(knobs((*settings)[12]) == std::tuple(0.5, 1.0, true, true, true, false));
+  CHECK(knobs((*settings)[23]) == std::tuple(1.0, 4.0, false, true, true, false));
+  CHECK(params_label((*settings)[23]) == "sampleDist=1 imageFactor=4 -ert ess adaptive -shading essGrid pregrad");
 
   CHECK(grid_settings({{0.5}, {0.5}, {}}, base).error().message.find("--image-factor: imageFactor = 0.5") == 0);
   CHECK(grid_settings({{0.0001}, {1}, {}}, base).error().message.find("--sample-dist: sampleDist") == 0);
   CHECK_FALSE(grid_settings({{}, {1}, {}}, base));
 
-  const RenderParams p = apply_setting(base, (*settings)[23]);
+  const RenderParams p = (*settings)[23];
   CHECK(p.sample_dist == 1.0);
   CHECK_FALSE(p.ert);
   CHECK(p.ess_factor == base.ess_factor);
@@ -285,7 +290,7 @@ TEST_CASE("sweep: a wall frame is its slowest node with pooled quality", "[head.
 TEST_CASE("sweep resume: frames from a JSON Lines file with two sessions and a truncated line", "[head.sweep]") {
   const Plan plan = small_plan();
   const RenderParams ref = plan.config.reference_params;
-  const auto at = [&](std::size_t k) { return apply_setting(plan.config.params, plan.settings[k]); };
+  const auto at = [&](std::size_t k) { return plan.settings[k]; };
   std::vector<MetricRecord> records;
   // Session 1: view 0's reference and settings 0 and 1 (2 frames each), then
   // setting 2 with only one frame (interrupted).
@@ -353,11 +358,11 @@ TEST_CASE("sweep: frames of other volumes, views or parameters are not counted",
   odd.sample_dist = 0.7;  // not in the grid
   add_frames(records, plan, 1, 1, 0, odd, 10.0);
   std::vector<MetricRecord> moved;
-  add_frames(moved, plan, 2, 1, 0, apply_setting(plan.config.params, plan.settings[0]), 10.0);
+  add_frames(moved, plan, 2, 1, 0, plan.settings[0], 10.0);
   for (auto& r : moved) r.camera.eye.x += 0.5;  // another view
   records.insert(records.end(), moved.begin(), moved.end());
   std::vector<MetricRecord> no_quality;
-  add_frames(no_quality, plan, 3, 1, 0, apply_setting(plan.config.params, plan.settings[0]), 10.0);
+  add_frames(no_quality, plan, 3, 1, 0, plan.settings[0], 10.0);
   for (auto& r : no_quality) r.psnr.reset();
   records.insert(records.end(), no_quality.begin(), no_quality.end());
   const Indexed have = index_frames(plan, records);
@@ -370,7 +375,7 @@ TEST_CASE("sweep: frames of other volumes, views or parameters are not counted",
 TEST_CASE("sweep table: medians, relPerf, fronts, the multiplicative check, the best under a budget", "[head.sweep]") {
   const Plan plan = small_plan();  // settings: (0.5,1) (0.5,2) (1,1) (1,2)
   const RenderParams ref = plan.config.reference_params;
-  const auto at = [&](std::size_t k) { return apply_setting(plan.config.params, plan.settings[k]); };
+  const auto at = [&](std::size_t k) { return plan.settings[k]; };
   std::vector<MetricRecord> records;
   std::uint64_t frame = 1;
   const auto add = [&](std::size_t view, const RenderParams& p, double t, double psnr, double mssim) {
@@ -464,19 +469,23 @@ TEST_CASE("sweep progress line with ETA", "[head.sweep]") {
 
 TEST_CASE("sweep toggles essGrid and pregrad map to the lever parameters", "[head.sweep]") {
   RenderParams base;  // gradients auto, grid on
-  Setting s = setting_of(base);
-  CHECK(s.ess_grid);
-  CHECK(s.pregrad);
-  s.set(Toggle::EssGrid, false);
-  s.set(Toggle::Pregrad, false);
-  const RenderParams off = apply_setting(base, s);
+  const ParamRow& grid = *find_param("essGrid");
+  const ParamRow& pregrad = *find_param("pregrad");
+  CHECK(toggle_state(grid, base));
+  CHECK(toggle_state(pregrad, base));
+  RenderParams off = base;
+  set_toggle(grid, off, false);
+  set_toggle(pregrad, off, false);
   CHECK_FALSE(off.ess_grid);
   CHECK(off.gradients == GradientSource::Central);
-  CHECK_FALSE(setting_of(off).pregrad);
-  s.set(Toggle::Pregrad, true);
-  CHECK(apply_setting(off, s).gradients == GradientSource::Auto);  // on again: the scene's choice
+  CHECK_FALSE(toggle_state(pregrad, off));
+  RenderParams on = off;
+  set_toggle(pregrad, on, true);
+  CHECK(on.gradients == GradientSource::Auto);  // on again: the scene's choice
   base.gradients = GradientSource::Precomputed;
-  CHECK(apply_setting(base, s).gradients == GradientSource::Precomputed);  // on keeps an explicit request
+  RenderParams kept = base;
+  set_toggle(pregrad, kept, true);
+  CHECK(kept.gradients == GradientSource::Precomputed);  // on keeps an explicit request
   const auto t = parse_toggles("pregrad,essGrid", "--toggle");
   REQUIRE(t.ok());
   CHECK(t->size() == 2);

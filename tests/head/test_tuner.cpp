@@ -28,27 +28,27 @@ struct Model {
   double reference_factor = 2.5;                    // the reference is slower (no ERT/ESS)
   std::map<std::string, int> calls;                 // label -> measurements
 
-  double time(std::size_t v, const Setting& s) const {
+  double time(std::size_t v, const RenderParams& s) const {
     double t = view_cost[v] * (0.5 / s.sample_dist) * (1.0 / (s.image_factor * s.image_factor));
     if (!s.ert) t *= 1.4;
     t *= 1.0 + interaction * (s.sample_dist - 0.5) * (s.image_factor - 1.0);
     return t;
   }
-  double mssim(std::size_t v, const Setting& s) const {
+  double mssim(std::size_t v, const RenderParams& s) const {
     // Curved, with incommensurable coefficients: no two settings tie.
     double loss = view_detail[v] * (0.0113 * std::pow(s.sample_dist - 0.5, 1.2) +
                                     0.0231 * std::pow(s.image_factor - 1.0, 1.1));
     if (s.ert) loss += 0.001;
     return 1.0 - loss;
   }
-  double psnr(std::size_t v, const Setting& s) const { return 50.0 + 10.0 * std::log10(1e-6 + 1.0 - mssim(v, s)) * -1.0; }
+  double psnr(std::size_t v, const RenderParams& s) const { return 50.0 + 10.0 * std::log10(1e-6 + 1.0 - mssim(v, s)) * -1.0; }
 
   MeasureFn fn() {
-    return [this](std::size_t v, const std::optional<Setting>& s) -> Result<Measurement> {
+    return [this](std::size_t v, const std::optional<RenderParams>& s) -> Result<Measurement> {
       if (!s) {
         return Measurement{view_cost[v] * reference_factor, std::numeric_limits<double>::infinity(), 1.0, 3};
       }
-      ++calls[sweep::label(*s) + "@" + std::to_string(v)];
+      ++calls[params_label(*s) + "@" + std::to_string(v)];
       return Measurement{time(v, *s), psnr(v, *s), mssim(v, *s), 3};
     };
   }
@@ -56,17 +56,17 @@ struct Model {
 
 struct Best {
   bool found = false;
-  Setting s;
+  RenderParams s;
   double q = -1.0;
   double t = 0.0;
 };
 
 Best brute_force(const Model& m, const Space& space, double budget, Metric metric) {
   Best best;
-  for (const Setting& g : sweep::toggle_combinations(space.base, space.toggles)) {
+  for (const RenderParams& g : sweep::toggle_combinations(space.base, space.toggles)) {
     for (double sd : space.sample_dists) {
       for (double f : space.image_factors) {
-        Setting s = g;
+        RenderParams s = g;
         s.sample_dist = sd;
         s.image_factor = f;
         double worst_t = 0.0, worst_q = std::numeric_limits<double>::infinity();
@@ -110,7 +110,7 @@ TEST_CASE("tuner finds the known optimum of a multiplicative model with few meas
     CHECK(r->found);
     CHECK(r->feasible);
     CHECK(r->verified);
-    CHECK(sweep::same_setting(r->choice, best.s));
+    CHECK(same_params(r->choice, best.s));
     CHECK(r->worst_quality == Approx(best.q));
     CHECK(r->worst_time_ms <= budget);
     CHECK(r->required_speedup == Approx(650.0 * 2.5 / budget));
@@ -149,7 +149,7 @@ TEST_CASE("tuner finds the optimum when speedups are not multiplicative", "[head
     REQUIRE(best.found);
     auto r = run_tuner(space, options_for(model, budget), model.fn());
     REQUIRE(r);
-    CHECK(sweep::same_setting(r->choice, best.s));
+    CHECK(same_params(r->choice, best.s));
     CHECK(r->worst_quality == Approx(best.q));
     CHECK(r->check.points > 0);
     CHECK(r->check.max_abs_rel_error > 0.01);  // and it says so
@@ -160,7 +160,7 @@ TEST_CASE("tuner finds the optimum when speedups are not multiplicative", "[head
 TEST_CASE("tuner searches toggles and the PSNR metric", "[head.tuner]") {
   Model model;
   Space space = grid_space();
-  space.toggles = {Toggle::Ert};
+  space.toggles = {find_param("ert")};
   for (Metric metric : {Metric::Mssim, Metric::Psnr}) {
     for (double budget : {40.0, 100.0, 300.0}) {
       INFO("budget " << budget << " metric " << to_string(metric));
@@ -168,7 +168,7 @@ TEST_CASE("tuner searches toggles and the PSNR metric", "[head.tuner]") {
       REQUIRE(best.found);
       auto r = run_tuner(space, options_for(model, budget, metric), model.fn());
       REQUIRE(r);
-      CHECK(sweep::same_setting(r->choice, best.s));
+      CHECK(same_params(r->choice, best.s));
       CHECK(r->worst_quality == Approx(best.q));
       CHECK(r->full_grid_evaluations == 2 * (1 + 98));
       CHECK(r->evaluations < r->full_grid_evaluations / 2);
@@ -197,9 +197,9 @@ TEST_CASE("tuner: a choice that misses the budget at verification is replaced", 
   const Best best = brute_force(model, space, budget, Metric::Mssim);
   std::map<std::string, int> seen;
   MeasureFn inner = model.fn();
-  MeasureFn noisy = [&](std::size_t v, const std::optional<Setting>& s) -> Result<Measurement> {
+  MeasureFn noisy = [&](std::size_t v, const std::optional<RenderParams>& s) -> Result<Measurement> {
     auto m = inner(v, s);
-    if (s && sweep::same_setting(*s, best.s) && seen[sweep::label(*s) + std::to_string(v)]++ > 0) {
+    if (s && same_params(*s, best.s) && seen[params_label(*s) + std::to_string(v)]++ > 0) {
       m->time_ms = budget * 1.2;
     }
     return m;
@@ -208,16 +208,16 @@ TEST_CASE("tuner: a choice that misses the budget at verification is replaced", 
   REQUIRE(r);
   CHECK(r->feasible);
   CHECK(r->verified);
-  CHECK_FALSE(sweep::same_setting(r->choice, best.s));
+  CHECK_FALSE(same_params(r->choice, best.s));
   CHECK(r->worst_time_ms <= budget);
   // The runner-up of the brute force without the failed point.
   double second = -1.0;
   for (double sd : space.sample_dists) {
     for (double f : space.image_factors) {
-      Setting s;
+      RenderParams s;
       s.sample_dist = sd;
       s.image_factor = f;
-      if (sweep::same_setting(s, best.s)) continue;
+      if (same_params(s, best.s)) continue;
       if (std::max(model.time(0, s), model.time(1, s)) <= budget) second = std::max(second, std::min(model.mssim(0, s), model.mssim(1, s)));
     }
   }
@@ -233,14 +233,14 @@ TEST_CASE("tuner: one slow measurement just over the budget is measured again", 
   const Best best = brute_force(model, space, budget, Metric::Mssim);
   std::map<std::string, int> seen;
   MeasureFn inner = model.fn();
-  MeasureFn spiky = [&](std::size_t v, const std::optional<Setting>& s) -> Result<Measurement> {
+  MeasureFn spiky = [&](std::size_t v, const std::optional<RenderParams>& s) -> Result<Measurement> {
     auto m = inner(v, s);
-    if (s && sweep::same_setting(*s, best.s) && seen[std::to_string(v)]++ == 0) m->time_ms = budget * 1.1;
+    if (s && same_params(*s, best.s) && seen[std::to_string(v)]++ == 0) m->time_ms = budget * 1.1;
     return m;
   };
   auto r = run_tuner(space, options_for(model, budget), spiky);
   REQUIRE(r);
-  CHECK(sweep::same_setting(r->choice, best.s));
+  CHECK(same_params(r->choice, best.s));
   std::size_t rechecks = 0;
   for (const auto& e : r->log) rechecks += e.phase == "recheck";
   CHECK(rechecks >= 1);
@@ -251,7 +251,7 @@ TEST_CASE("tuner: one slow measurement just over the budget is measured again", 
   no_recheck.recheck_margin = 0.0;
   auto worse = run_tuner(space, no_recheck, spiky);
   REQUIRE(worse);
-  CHECK_FALSE(sweep::same_setting(worse->choice, best.s));
+  CHECK_FALSE(same_params(worse->choice, best.s));
   CHECK(worse->worst_quality < best.q);
 }
 
@@ -260,9 +260,9 @@ TEST_CASE("tuner: a choice whose every verification misses the budget is reporte
   Model model;
   std::map<std::string, int> seen;
   MeasureFn inner = model.fn();
-  MeasureFn drifting = [&](std::size_t v, const std::optional<Setting>& s) -> Result<Measurement> {
+  MeasureFn drifting = [&](std::size_t v, const std::optional<RenderParams>& s) -> Result<Measurement> {
     auto m = inner(v, s);
-    if (s && seen[sweep::label(*s) + "@" + std::to_string(v)]++ > 0) m->time_ms *= 3.0;
+    if (s && seen[params_label(*s) + "@" + std::to_string(v)]++ > 0) m->time_ms *= 3.0;
     return m;
   };
   Options o = options_for(model, 90.0);
@@ -293,7 +293,7 @@ TEST_CASE("tuner: progress callback sees every measurement and can cancel", "[he
 }
 
 TEST_CASE("tuner: measurement errors stop the search", "[head.tuner]") {
-  MeasureFn failing = [](std::size_t, const std::optional<Setting>&) -> Result<Measurement> {
+  MeasureFn failing = [](std::size_t, const std::optional<RenderParams>&) -> Result<Measurement> {
     return make_error("node 'left' lost");
   };
   Options o;
