@@ -8,3 +8,4 @@ target_link_libraries(voltune_common
   PUBLIC glm::glm nlohmann_json::nlohmann_json Threads::Threads
   PRIVATE voltune_warnings PkgConfig::STB ZLIB::ZLIB ${TEEM_LIBRARY})
 add_subdirectory(net)
+add_subdirectory(gpu)

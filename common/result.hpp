@@ -1,7 +1,7 @@
 #pragma once
 // Expected failures (bad file, bad config, bad message, no device) travel as a
 // Result: either a value or an Error whose message names the input and what was
-// wrong. Vulkan calls that should not fail throw (display/vk/check.hpp);
+// wrong. Vulkan calls that should not fail throw (common/gpu/check.hpp);
 // programmer errors are asserts.
 #include <cassert>
 #include <string>

@@ -13,7 +13,7 @@
 #include "common/transfer_function.hpp"
 #include "common/volume_io.hpp"
 #include "display/raycaster.hpp"
-#include "display/vk/check.hpp"
+#include "common/gpu/check.hpp"
 
 namespace voltune {
 

@@ -15,7 +15,7 @@
 #include "common/net/curve.hpp"
 #include "common/volume_io.hpp"
 #include "display/frame_record.hpp"
-#include "display/present/presenter.hpp"
+#include "common/gpu/presenter.hpp"
 
 namespace voltune {
 

@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "display/vk/check.hpp"
+#include "common/gpu/check.hpp"
 
 namespace voltune {
 

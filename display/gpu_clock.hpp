@@ -5,7 +5,7 @@
 #include <cstdint>
 #include <optional>
 
-#include "display/vk/device.hpp"
+#include "common/gpu/device.hpp"
 
 namespace voltune {
 

@@ -6,8 +6,8 @@
 #include <string>
 
 #include "common/result.hpp"
-#include "display/vk/device.hpp"
-#include "display/vk/instance.hpp"
+#include "common/gpu/device.hpp"
+#include "common/gpu/instance.hpp"
 
 namespace voltune {
 

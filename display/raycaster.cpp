@@ -13,7 +13,7 @@
 
 #include "display/counter_bounds.hpp"
 #include "display/gradient_volume.hpp"
-#include "display/vk/check.hpp"
+#include "common/gpu/check.hpp"
 
 namespace voltune {
 

@@ -23,12 +23,12 @@
 #include "display/occupancy_grid.hpp"
 #include "display/shader_variant.hpp"
 #include "display/util_sampler.hpp"
-#include "display/vk/buffer.hpp"
-#include "display/vk/commands.hpp"
-#include "display/vk/compute_program.hpp"
-#include "display/vk/device.hpp"
-#include "display/vk/image.hpp"
-#include "display/vk/timestamps.hpp"
+#include "common/gpu/buffer.hpp"
+#include "common/gpu/commands.hpp"
+#include "common/gpu/compute_program.hpp"
+#include "common/gpu/device.hpp"
+#include "common/gpu/image.hpp"
+#include "common/gpu/timestamps.hpp"
 
 namespace voltune {
 

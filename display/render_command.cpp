@@ -20,7 +20,7 @@
 #include "display/frame_record.hpp"
 #include "display/reference.hpp"
 #include "display/raycaster.hpp"
-#include "display/vk/check.hpp"
+#include "common/gpu/check.hpp"
 
 namespace voltune {
 

@@ -13,9 +13,9 @@
 
 #include "common/wall_config.hpp"
 #include "display/daemon.hpp"
-#include "display/present/presenter.hpp"
-#include "display/present/window.hpp"
-#include "display/vk/check.hpp"
+#include "common/gpu/presenter.hpp"
+#include "common/gpu/window.hpp"
+#include "common/gpu/check.hpp"
 
 namespace voltune {
 

@@ -11,7 +11,7 @@
 #include <optional>
 #include <string>
 
-#include "display/vk/device.hpp"
+#include "common/gpu/device.hpp"
 
 namespace voltune {
 

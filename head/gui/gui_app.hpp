@@ -10,7 +10,7 @@
 #include "common/protocol.hpp"
 #include "common/render_params.hpp"
 #include "common/wall_config.hpp"
-#include "display/present/window.hpp"
+#include "common/gpu/window.hpp"
 #include "head/gui/bookmarks.hpp"
 #include "head/gui/camera_control.hpp"
 #include "head/gui/gui_command.hpp"

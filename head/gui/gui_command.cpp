@@ -14,8 +14,8 @@
 
 #include "common/transfer_function.hpp"
 #include "common/volume_io.hpp"
-#include "display/present/window.hpp"
-#include "display/vk/check.hpp"
+#include "common/gpu/window.hpp"
+#include "common/gpu/check.hpp"
 #include "head/gui/bookmarks.hpp"
 #include "head/gui/camera_control.hpp"
 #include "head/gui/gui_app.hpp"

@@ -10,9 +10,9 @@
 #include <imgui_impl_glfw.h>
 #include <imgui_impl_vulkan.h>
 
-#include "display/vk/check.hpp"
-#include "display/vk/commands.hpp"
-#include "display/vk/device_selection.hpp"
+#include "common/gpu/check.hpp"
+#include "common/gpu/commands.hpp"
+#include "common/gpu/device_selection.hpp"
 
 namespace voltune::gui {
 

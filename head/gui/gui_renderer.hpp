@@ -18,12 +18,12 @@
 
 #include "common/image.hpp"
 #include "common/result.hpp"
-#include "display/present/window.hpp"
-#include "display/vk/buffer.hpp"
-#include "display/vk/device.hpp"
-#include "display/vk/handle.hpp"
-#include "display/vk/image.hpp"
-#include "display/vk/instance.hpp"
+#include "common/gpu/window.hpp"
+#include "common/gpu/buffer.hpp"
+#include "common/gpu/device.hpp"
+#include "common/gpu/handle.hpp"
+#include "common/gpu/image.hpp"
+#include "common/gpu/instance.hpp"
 
 struct ImDrawList;
 

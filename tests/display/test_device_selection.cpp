@@ -2,8 +2,8 @@
 
 #include <cstdlib>
 
-#include "display/vk/device_selection.hpp"
-#include "display/vk/timestamps.hpp"
+#include "common/gpu/device_selection.hpp"
+#include "common/gpu/timestamps.hpp"
 
 using namespace voltune::vk;
 

@@ -13,7 +13,7 @@
 #include "common/wall_quality.hpp"
 #include "display/counter_bounds.hpp"
 #include "display/frame_record.hpp"
-#include "display/vk/timestamps.hpp"
+#include "common/gpu/timestamps.hpp"
 #include "tests/robust/robust_util.hpp"
 
 using namespace voltune;

@@ -1,9 +1,9 @@
-#include "display/vk/swapchain.hpp"
+#include "common/gpu/swapchain.hpp"
 
 #include <algorithm>
 #include <utility>
 
-#include "display/vk/check.hpp"
+#include "common/gpu/check.hpp"
 
 namespace voltune::vk {
 

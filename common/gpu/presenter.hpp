@@ -6,12 +6,12 @@
 
 #include <vulkan/vulkan.h>
 
-#include "display/present/window.hpp"
-#include "display/vk/commands.hpp"
-#include "display/vk/device.hpp"
-#include "display/vk/handle.hpp"
-#include "display/vk/image.hpp"
-#include "display/vk/swapchain.hpp"
+#include "common/gpu/window.hpp"
+#include "common/gpu/commands.hpp"
+#include "common/gpu/device.hpp"
+#include "common/gpu/handle.hpp"
+#include "common/gpu/image.hpp"
+#include "common/gpu/swapchain.hpp"
 
 namespace voltune {
 

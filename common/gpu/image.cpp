@@ -1,8 +1,8 @@
-#include "display/vk/image.hpp"
+#include "common/gpu/image.hpp"
 
 #include <utility>
 
-#include "display/vk/check.hpp"
+#include "common/gpu/check.hpp"
 
 namespace voltune::vk {
 

@@ -10,8 +10,8 @@
 
 #include <vulkan/vulkan.h>
 
-#include "display/vk/device.hpp"
-#include "display/vk/handle.hpp"
+#include "common/gpu/device.hpp"
+#include "common/gpu/handle.hpp"
 
 namespace voltune::vk {
 

@@ -1,6 +1,6 @@
-#include "display/present/presenter.hpp"
+#include "common/gpu/presenter.hpp"
 
-#include "display/vk/check.hpp"
+#include "common/gpu/check.hpp"
 
 namespace voltune {
 

@@ -1,11 +1,11 @@
-#include "display/vk/device.hpp"
+#include "common/gpu/device.hpp"
 
 #include <algorithm>
 #include <cstring>
 #include <utility>
 #include <vector>
 
-#include "display/vk/check.hpp"
+#include "common/gpu/check.hpp"
 
 namespace voltune::vk {
 

@@ -1,9 +1,9 @@
-#include "display/vk/compute_program.hpp"
+#include "common/gpu/compute_program.hpp"
 
 #include <algorithm>
 #include <cassert>
 
-#include "display/vk/check.hpp"
+#include "common/gpu/check.hpp"
 
 namespace voltune::vk {
 

@@ -8,8 +8,8 @@
 
 #include <vulkan/vulkan.h>
 
-#include "display/vk/device.hpp"
-#include "display/vk/image.hpp"
+#include "common/gpu/device.hpp"
+#include "common/gpu/image.hpp"
 
 namespace voltune::vk {
 

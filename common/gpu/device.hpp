@@ -9,9 +9,9 @@
 #include <vulkan/vulkan.h>
 
 #include "common/result.hpp"
-#include "display/vk/device_selection.hpp"
-#include "display/vk/handle.hpp"
-#include "display/vk/instance.hpp"
+#include "common/gpu/device_selection.hpp"
+#include "common/gpu/handle.hpp"
+#include "common/gpu/instance.hpp"
 
 namespace voltune::vk {
 

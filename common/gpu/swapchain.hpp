@@ -7,7 +7,7 @@
 
 #include <vulkan/vulkan.h>
 
-#include "display/vk/device.hpp"
+#include "common/gpu/device.hpp"
 
 namespace voltune::vk {
 

@@ -1,11 +1,11 @@
-#include "display/present/window.hpp"
+#include "common/gpu/window.hpp"
 
 #include <memory>
 
 #define GLFW_INCLUDE_VULKAN
 #include <GLFW/glfw3.h>
 
-#include "display/vk/check.hpp"
+#include "common/gpu/check.hpp"
 
 namespace voltune {
 

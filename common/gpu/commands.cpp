@@ -1,10 +1,10 @@
-#include "display/vk/commands.hpp"
+#include "common/gpu/commands.hpp"
 
 #include <cstring>
 #include <utility>
 
-#include "display/vk/buffer.hpp"
-#include "display/vk/check.hpp"
+#include "common/gpu/buffer.hpp"
+#include "common/gpu/check.hpp"
 
 namespace voltune::vk {
 

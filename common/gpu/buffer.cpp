@@ -1,8 +1,8 @@
-#include "display/vk/buffer.hpp"
+#include "common/gpu/buffer.hpp"
 
 #include <utility>
 
-#include "display/vk/check.hpp"
+#include "common/gpu/check.hpp"
 
 namespace voltune::vk {
 

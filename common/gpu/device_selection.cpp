@@ -1,4 +1,4 @@
-#include "display/vk/device_selection.hpp"
+#include "common/gpu/device_selection.hpp"
 
 #include <algorithm>
 #include <cctype>

@@ -1,6 +1,6 @@
-#include "display/vk/timestamps.hpp"
+#include "common/gpu/timestamps.hpp"
 
-#include "display/vk/check.hpp"
+#include "common/gpu/check.hpp"
 
 namespace voltune::vk {
 

@@ -1,4 +1,4 @@
-#include "display/vk/instance.hpp"
+#include "common/gpu/instance.hpp"
 
 #include <algorithm>
 #include <cstdio>
@@ -9,7 +9,7 @@
 #include <mutex>
 #include <utility>
 
-#include "display/vk/check.hpp"
+#include "common/gpu/check.hpp"
 
 namespace voltune::vk {
 
