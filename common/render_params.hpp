@@ -72,7 +72,7 @@ struct ParamRow {
   std::string_view key;    // the one name: JSON key ("lighting.ambient" nests), plot axis, CSV column
   std::string_view label;  // what it is, in words (GUI tooltip, --help, docs)
   std::string_view unit;   // "" when dimensionless
-  ParamKind kind;
+  ParamKind kind = ParamKind::Number;
   double lo = 0.0, hi = 0.0;          // valid range (Number, Unsigned; each channel of a Colour)
   double gui_lo = 0.0, gui_hi = 0.0;  // the GUI widget's range; gui_lo == gui_hi: not in the GUI
   bool gui_log = false;               // logarithmic slider
@@ -84,6 +84,7 @@ struct ParamRow {
   std::string_view sweep_name;  // --toggle name and sweep CSV column ("" = key)
   PlotUse plot = PlotUse::None;
   std::string_view plot_name;   // axis key ("" = key)
+  bool plot_shown = false;      // among the axes a new plot shows
   ShaderPath shader = ShaderPath::Uniform;
   std::span<const std::string_view> choices;  // Choice: the names, value = index
   // Choice under --toggle: off is toggle_off; on is any other choice, and
@@ -97,10 +98,10 @@ struct ParamRow {
   // asked (a record's variant names the effects that ran).
   double (*plot_value)(const RenderParams&, std::string_view variant) = nullptr;
 
-  int channels() const { return kind == ParamKind::Colour ? 3 : 1; }
-  std::string_view toggle_name() const { return sweep_name.empty() ? key : sweep_name; }
-  std::string_view axis_name() const { return plot_name.empty() ? key : plot_name; }
-  bool in_gui() const { return gui_lo != gui_hi || kind == ParamKind::Bool || kind == ParamKind::Choice; }
+  constexpr int channels() const { return kind == ParamKind::Colour ? 3 : 1; }
+  constexpr std::string_view toggle_name() const { return sweep_name.empty() ? key : sweep_name; }
+  constexpr std::string_view axis_name() const { return plot_name.empty() ? key : plot_name; }
+  constexpr bool in_gui() const { return gui_lo != gui_hi || kind == ParamKind::Bool || kind == ParamKind::Choice; }
 };
 
 namespace detail {
@@ -113,71 +114,78 @@ bool variant_has(std::string_view variant, std::string_view effect);
 // One row per parameter, in the order of the v1 formats (CSV columns, plot
 // axes). New parameters go at the end.
 inline constexpr std::array<ParamRow, 15> kRenderParamTable{{
-    {"sampleDist", "step length in voxels of the smallest spacing", "voxels", ParamKind::Number, 0.001, 1000.0,
-     0.05, 4.0, true, "", true, SweepUse::Range, "", PlotUse::Continuous, "", ShaderPath::Uniform, {}, 0, 1,
-     [](const RenderParams& p, int) { return p.sample_dist; },
-     [](RenderParams& p, int, double v) { p.sample_dist = v; }},
-    {"imageFactor", "render at 1/F of the tile's resolution and upscale bilinearly", "", ParamKind::Number, 1.0,
-     64.0, 1.0, 8.0, false, "", true, SweepUse::Range, "", PlotUse::Continuous, "", ShaderPath::Host, {}, 0, 1,
-     [](const RenderParams& p, int) { return p.image_factor; },
-     [](RenderParams& p, int, double v) { p.image_factor = v; }},
-    {"ert", "early ray termination", "", ParamKind::Bool, 0, 1, 0, 0, false, "", true, SweepUse::Toggle, "",
-     PlotUse::Toggle, "", ShaderPath::SpecConstant, {}, 0, 1,
-     [](const RenderParams& p, int) { return p.ert ? 1.0 : 0.0; },
-     [](RenderParams& p, int, double v) { p.ert = v != 0.0; }},
-    {"ertThreshold", "accumulated opacity that ends a ray", "", ParamKind::Number, 0.0, 1.0, 0.5, 1.0, false, "ert",
-     true, SweepUse::None, "", PlotUse::Continuous, "", ShaderPath::Uniform, {}, 0, 1,
-     [](const RenderParams& p, int) { return p.ert_threshold; },
-     [](RenderParams& p, int, double v) { p.ert_threshold = v; }},
-    {"ess", "empty-space skipping: n steps at once while transparent", "", ParamKind::Bool, 0, 1, 0, 0, false, "",
-     true, SweepUse::Toggle, "", PlotUse::Toggle, "", ShaderPath::SpecConstant, {}, 0, 1,
-     [](const RenderParams& p, int) { return p.ess ? 1.0 : 0.0; },
-     [](RenderParams& p, int, double v) { p.ess = v != 0.0; }},
-    {"essFactor", "steps advanced at once through empty space (n)", "steps", ParamKind::Unsigned, 1, 4096, 1, 32,
-     false, "ess", true, SweepUse::None, "", PlotUse::Continuous, "", ShaderPath::Uniform, {}, 0, 1,
-     [](const RenderParams& p, int) { return static_cast<double>(p.ess_factor); },
-     [](RenderParams& p, int, double v) { p.ess_factor = static_cast<std::uint32_t>(v); }},
-    {"adaptive", "after a skip lands in data, step back n-1 and resample at the normal step", "", ParamKind::Bool,
-     0, 1, 0, 0, false, "", true, SweepUse::Toggle, "", PlotUse::Toggle, "", ShaderPath::SpecConstant, {}, 0, 1,
-     [](const RenderParams& p, int) { return p.adaptive ? 1.0 : 0.0; },
-     [](RenderParams& p, int, double v) { p.adaptive = v != 0.0; }},
-    {"shading", "Blinn-Phong shading with gradients", "", ParamKind::Bool, 0, 1, 0, 0, false, "", true,
-     SweepUse::Toggle, "", PlotUse::Toggle, "", ShaderPath::SpecConstant, {}, 0, 1,
-     [](const RenderParams& p, int) { return p.shading ? 1.0 : 0.0; },
-     [](RenderParams& p, int, double v) { p.shading = v != 0.0; }},
-    {"essGrid", "leap over bricks the transfer function makes empty (occupancy grid)", "", ParamKind::Bool, 0, 1, 0,
-     0, false, "", false, SweepUse::Toggle, "", PlotUse::Toggle, "", ShaderPath::SpecConstant, {}, 0, 1,
-     [](const RenderParams& p, int) { return p.ess_grid ? 1.0 : 0.0; },
-     [](RenderParams& p, int, double v) { p.ess_grid = v != 0.0; }},
+    {.key = "sampleDist", .label = "step length in voxels of the smallest spacing", .unit = "voxels",
+     .kind = ParamKind::Number, .lo = 0.001, .hi = 1000.0, .gui_lo = 0.05, .gui_hi = 4.0, .gui_log = true,
+     .sweep = SweepUse::Range, .plot = PlotUse::Continuous, .plot_shown = true, .shader = ShaderPath::Uniform,
+     .get = [](const RenderParams& p, int) { return p.sample_dist; },
+     .set = [](RenderParams& p, int, double v) { p.sample_dist = v; }},
+    {.key = "imageFactor", .label = "render at 1/F of the tile's resolution and upscale bilinearly",
+     .kind = ParamKind::Number, .lo = 1.0, .hi = 64.0, .gui_lo = 1.0, .gui_hi = 8.0, .sweep = SweepUse::Range,
+     .plot = PlotUse::Continuous, .plot_shown = true, .shader = ShaderPath::Host,
+     .get = [](const RenderParams& p, int) { return p.image_factor; },
+     .set = [](RenderParams& p, int, double v) { p.image_factor = v; }},
+    {.key = "ert", .label = "early ray termination", .kind = ParamKind::Bool, .sweep = SweepUse::Toggle,
+     .plot = PlotUse::Toggle, .plot_shown = true, .shader = ShaderPath::SpecConstant,
+     .get = [](const RenderParams& p, int) { return p.ert ? 1.0 : 0.0; },
+     .set = [](RenderParams& p, int, double v) { p.ert = v != 0.0; }},
+    {.key = "ertThreshold", .label = "accumulated opacity that ends a ray", .kind = ParamKind::Number, .lo = 0.0,
+     .hi = 1.0, .gui_lo = 0.5, .gui_hi = 1.0, .gui_enabled_by = "ert", .plot = PlotUse::Continuous,
+     .shader = ShaderPath::Uniform,
+     .get = [](const RenderParams& p, int) { return p.ert_threshold; },
+     .set = [](RenderParams& p, int, double v) { p.ert_threshold = v; }},
+    {.key = "ess", .label = "empty-space skipping: n steps at once while transparent", .kind = ParamKind::Bool,
+     .sweep = SweepUse::Toggle, .plot = PlotUse::Toggle, .plot_shown = true, .shader = ShaderPath::SpecConstant,
+     .get = [](const RenderParams& p, int) { return p.ess ? 1.0 : 0.0; },
+     .set = [](RenderParams& p, int, double v) { p.ess = v != 0.0; }},
+    {.key = "essFactor", .label = "steps advanced at once through empty space (n)", .unit = "steps",
+     .kind = ParamKind::Unsigned, .lo = 1, .hi = 4096, .gui_lo = 1, .gui_hi = 32, .gui_enabled_by = "ess",
+     .plot = PlotUse::Continuous, .shader = ShaderPath::Uniform,
+     .get = [](const RenderParams& p, int) { return static_cast<double>(p.ess_factor); },
+     .set = [](RenderParams& p, int, double v) { p.ess_factor = static_cast<std::uint32_t>(v); }},
+    {.key = "adaptive", .label = "after a skip lands in data, step back n-1 and resample at the normal step",
+     .kind = ParamKind::Bool, .sweep = SweepUse::Toggle, .plot = PlotUse::Toggle, .plot_shown = true,
+     .shader = ShaderPath::SpecConstant,
+     .get = [](const RenderParams& p, int) { return p.adaptive ? 1.0 : 0.0; },
+     .set = [](RenderParams& p, int, double v) { p.adaptive = v != 0.0; }},
+    {.key = "shading", .label = "Blinn-Phong shading with gradients", .kind = ParamKind::Bool,
+     .sweep = SweepUse::Toggle, .plot = PlotUse::Toggle, .shader = ShaderPath::SpecConstant,
+     .get = [](const RenderParams& p, int) { return p.shading ? 1.0 : 0.0; },
+     .set = [](RenderParams& p, int, double v) { p.shading = v != 0.0; }},
+    {.key = "essGrid", .label = "leap over bricks the transfer function makes empty (occupancy grid)",
+     .kind = ParamKind::Bool, .required = false, .sweep = SweepUse::Toggle, .plot = PlotUse::Toggle,
+     .shader = ShaderPath::SpecConstant,
+     .get = [](const RenderParams& p, int) { return p.ess_grid ? 1.0 : 0.0; },
+     .set = [](RenderParams& p, int, double v) { p.ess_grid = v != 0.0; }},
     // Toggled and plotted as "pregrad": whether precomputed gradients ran
     // (auto resolves per scene), read off the variant.
-    {"gradients", "shading gradients: central differences per sample, or precomputed at the voxels", "",
-     ParamKind::Choice, 0, 2, 0, 0, false, "", false, SweepUse::Toggle, "pregrad", PlotUse::Toggle, "pregrad",
-     ShaderPath::SpecConstant, detail::kGradientNames, 1, 0,
-     [](const RenderParams& p, int) { return static_cast<double>(p.gradients); },
-     [](RenderParams& p, int, double v) { p.gradients = static_cast<GradientSource>(static_cast<int>(v)); },
-     [](const RenderParams&, std::string_view variant) { return variant_has(variant, "pregrad") ? 1.0 : 0.0; }},
-    {"background", "background colour (linear RGB)", "", ParamKind::Colour, 0.0, 1.0, 0.0, 1.0, false, "", true,
-     SweepUse::None, "", PlotUse::None, "", ShaderPath::Uniform, {}, 0, 1,
-     [](const RenderParams& p, int c) { return p.background[c]; },
-     [](RenderParams& p, int c, double v) { p.background[c] = v; }},
-    {"lighting.ambient", "ambient term of Blinn-Phong", "", ParamKind::Number, 0.0, 10.0, 0, 0, false, "", true,
-     SweepUse::None, "", PlotUse::None, "", ShaderPath::Uniform, {}, 0, 1,
-     [](const RenderParams& p, int) { return p.lighting.ambient; },
-     [](RenderParams& p, int, double v) { p.lighting.ambient = v; }},
-    {"lighting.diffuse", "diffuse term of Blinn-Phong", "", ParamKind::Number, 0.0, 10.0, 0, 0, false, "", true,
-     SweepUse::None, "", PlotUse::None, "", ShaderPath::Uniform, {}, 0, 1,
-     [](const RenderParams& p, int) { return p.lighting.diffuse; },
-     [](RenderParams& p, int, double v) { p.lighting.diffuse = v; }},
-    {"lighting.specular", "specular term of Blinn-Phong", "", ParamKind::Number, 0.0, 10.0, 0, 0, false, "", true,
-     SweepUse::None, "", PlotUse::None, "", ShaderPath::Uniform, {}, 0, 1,
-     [](const RenderParams& p, int) { return p.lighting.specular; },
-     [](RenderParams& p, int, double v) { p.lighting.specular = v; }},
+    {.key = "gradients", .label = "shading gradients: central differences per sample, or precomputed at the voxels",
+     .kind = ParamKind::Choice, .lo = 0, .hi = 2, .required = false, .sweep = SweepUse::Toggle,
+     .sweep_name = "pregrad", .plot = PlotUse::Toggle, .plot_name = "pregrad", .shader = ShaderPath::SpecConstant,
+     .choices = detail::kGradientNames, .toggle_off = 1, .toggle_on = 0,
+     .get = [](const RenderParams& p, int) { return static_cast<double>(p.gradients); },
+     .set = [](RenderParams& p, int, double v) { p.gradients = static_cast<GradientSource>(static_cast<int>(v)); },
+     .plot_value = [](const RenderParams&, std::string_view variant) { return variant_has(variant, "pregrad") ? 1.0 : 0.0; }},
+    {.key = "background", .label = "background colour (linear RGB)", .kind = ParamKind::Colour, .lo = 0.0, .hi = 1.0,
+     .shader = ShaderPath::Uniform,
+     .get = [](const RenderParams& p, int c) { return p.background[c]; },
+     .set = [](RenderParams& p, int c, double v) { p.background[c] = v; }},
+    {.key = "lighting.ambient", .label = "ambient term of Blinn-Phong", .kind = ParamKind::Number, .lo = 0.0, .hi = 10.0,
+     .shader = ShaderPath::Uniform,
+     .get = [](const RenderParams& p, int) { return p.lighting.ambient; },
+     .set = [](RenderParams& p, int, double v) { p.lighting.ambient = v; }},
+    {.key = "lighting.diffuse", .label = "diffuse term of Blinn-Phong", .kind = ParamKind::Number, .lo = 0.0, .hi = 10.0,
+     .shader = ShaderPath::Uniform,
+     .get = [](const RenderParams& p, int) { return p.lighting.diffuse; },
+     .set = [](RenderParams& p, int, double v) { p.lighting.diffuse = v; }},
+    {.key = "lighting.specular", .label = "specular term of Blinn-Phong", .kind = ParamKind::Number, .lo = 0.0,
+     .hi = 10.0, .shader = ShaderPath::Uniform,
+     .get = [](const RenderParams& p, int) { return p.lighting.specular; },
+     .set = [](RenderParams& p, int, double v) { p.lighting.specular = v; }},
     // At least 1: |n.l|^0 would need pow(0, 0), which GLSL leaves undefined.
-    {"lighting.shininess", "specular exponent of Blinn-Phong", "", ParamKind::Number, 1.0, 1000.0, 0, 0, false, "",
-     true, SweepUse::None, "", PlotUse::None, "", ShaderPath::Uniform, {}, 0, 1,
-     [](const RenderParams& p, int) { return p.lighting.shininess; },
-     [](RenderParams& p, int, double v) { p.lighting.shininess = v; }},
+    {.key = "lighting.shininess", .label = "specular exponent of Blinn-Phong", .kind = ParamKind::Number, .lo = 1.0,
+     .hi = 1000.0, .shader = ShaderPath::Uniform,
+     .get = [](const RenderParams& p, int) { return p.lighting.shininess; },
+     .set = [](RenderParams& p, int, double v) { p.lighting.shininess = v; }},
 }};
 
 constexpr std::span<const ParamRow> render_param_table() { return kRenderParamTable; }

@@ -4,6 +4,7 @@
 #include <cassert>
 #include <cmath>
 #include <cstdio>
+#include <utility>
 
 namespace voltune::pcp {
 
@@ -13,40 +14,47 @@ std::optional<double> count(const std::optional<std::uint64_t>& v) {
   if (!v) return std::nullopt;
   return static_cast<double>(*v);
 }
-double toggle(bool on) { return on ? 1.0 : 0.0; }
 
 using K = AxisKind;
 using R = MetricRecord;
 
-// The one table of axes. Order must follow AxisId (checked below).
-constexpr std::array<AxisDef, kAxisCount> kDefs{{
+// The plotted parameters' rows, in table order.
+constexpr auto kPlottedRows = [] {
+  std::array<std::size_t, kPlottedParams> rows{};
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < render_param_table().size(); ++i) {
+    if (render_param_table()[i].plot != PlotUse::None) rows[n++] = i;
+  }
+  return rows;
+}();
+
+constexpr const ParamRow& plotted_row(std::size_t i) { return render_param_table()[kPlottedRows[i]]; }
+
+template <std::size_t I>
+std::optional<double> extract_param(const R& r, std::size_t) {
+  constexpr const ParamRow& row = plotted_row(I);
+  if constexpr (row.plot_value == nullptr) {
+    return row.get(r.params, 0);
+  } else {
+    return row.plot_value(r.params, r.variant);  // what ran, not what was asked
+  }
+}
+
+template <std::size_t... I>
+constexpr std::array<AxisDef, kPlottedParams> param_defs(std::index_sequence<I...>) {
+  return {{AxisDef{static_cast<AxisId>(index_of(AxisId::FirstParam) + I), plotted_row(I).axis_name(),
+                   plotted_row(I).axis_name(), plotted_row(I).unit,
+                   plotted_row(I).plot == PlotUse::Toggle ? K::Toggle : K::Continuous, &extract_param<I>}...}};
+}
+
+constexpr std::array<AxisDef, 2> kIdentityDefs{{
     {AxisId::Node, "node", "node", "", K::Categorical,
      [](const R&, std::size_t n) -> std::optional<double> { return static_cast<double>(n); }},
     {AxisId::Frame, "frame_id", "frame", "", K::Continuous,
      [](const R& r, std::size_t) -> std::optional<double> { return static_cast<double>(r.frame_id); }},
-    {AxisId::SampleDist, "sampleDist", "sampleDist", "voxels", K::Continuous,
-     [](const R& r, std::size_t) -> std::optional<double> { return r.params.sample_dist; }},
-    {AxisId::ImageFactor, "imageFactor", "imageFactor", "", K::Continuous,
-     [](const R& r, std::size_t) -> std::optional<double> { return r.params.image_factor; }},
-    {AxisId::Ert, "ert", "ert", "", K::Toggle,
-     [](const R& r, std::size_t) -> std::optional<double> { return toggle(r.params.ert); }},
-    {AxisId::ErtThreshold, "ertThreshold", "ertThreshold", "", K::Continuous,
-     [](const R& r, std::size_t) -> std::optional<double> { return r.params.ert_threshold; }},
-    {AxisId::Ess, "ess", "ess", "", K::Toggle,
-     [](const R& r, std::size_t) -> std::optional<double> { return toggle(r.params.ess); }},
-    {AxisId::EssFactor, "essFactor", "essFactor", "steps", K::Continuous,
-     [](const R& r, std::size_t) -> std::optional<double> { return static_cast<double>(r.params.ess_factor); }},
-    {AxisId::Adaptive, "adaptive", "adaptive", "", K::Toggle,
-     [](const R& r, std::size_t) -> std::optional<double> { return toggle(r.params.adaptive); }},
-    {AxisId::Shading, "shading", "shading", "", K::Toggle,
-     [](const R& r, std::size_t) -> std::optional<double> { return toggle(r.params.shading); }},
-    {AxisId::EssGrid, "essGrid", "essGrid", "", K::Toggle,
-     [](const R& r, std::size_t) -> std::optional<double> { return toggle(r.params.ess_grid); }},
-    // What ran, not what was asked ("auto" resolves per scene): from the variant.
-    {AxisId::Pregrad, "pregrad", "pregrad", "", K::Toggle,
-     [](const R& r, std::size_t) -> std::optional<double> {
-       return toggle(r.variant.find("pregrad") != std::string::npos);
-     }},
+}};
+
+constexpr std::array<AxisDef, 12> kMeasureDefs{{
     {AxisId::Util, "util", "util", "%", K::Continuous,
      [](const R& r, std::size_t) { return r.util; }},
     {AxisId::Samples, "samples", "samples", "", K::Continuous,
@@ -72,6 +80,16 @@ constexpr std::array<AxisDef, kAxisCount> kDefs{{
     {AxisId::Ssim, "ssim", "SSIM", "", K::Continuous,
      [](const R& r, std::size_t) { return r.ssim; }},
 }};
+
+// The one list of axes: identity, the table's parameters, the measures.
+constexpr auto kDefs = [] {
+  std::array<AxisDef, kAxisCount> all{};
+  std::size_t n = 0;
+  for (const auto& d : kIdentityDefs) all[n++] = d;
+  for (const auto& d : param_defs(std::make_index_sequence<kPlottedParams>{})) all[n++] = d;
+  for (const auto& d : kMeasureDefs) all[n++] = d;
+  return all;
+}();
 
 constexpr bool table_in_id_order() {
   for (std::size_t i = 0; i < kAxisCount; ++i)
@@ -99,7 +117,8 @@ std::vector<Tick> linear_ticks(const AxisDef& def, const AxisSettings& s, const 
                                bool positive_only) {
   std::vector<Tick> ticks;
   double step = nice_step((r.max - r.min) / std::max(1, target));
-  if (def.id == AxisId::Frame || def.id == AxisId::EssFactor) step = std::max(step, 1.0);
+  const ParamRow* row = find_param(def.key);
+  if (def.id == AxisId::Frame || (row != nullptr && row->kind == ParamKind::Unsigned)) step = std::max(step, 1.0);
   const double first = std::ceil(r.min / step - 1e-9);
   const double last = std::floor(r.max / step + 1e-9);
   if (!(last - first < 1000.0)) return ticks;  // NaN or absurd: no ticks
@@ -160,13 +179,13 @@ AxisValues extract_values(const MetricRecord& record, std::size_t node_index) {
 
 AxisSettings default_axis_settings(AxisId id) {
   AxisSettings s;
+  const std::size_t i = index_of(id);
+  if (i >= index_of(AxisId::FirstParam) && i < index_of(AxisId::Util)) {
+    s.visible = plotted_row(i - index_of(AxisId::FirstParam)).plot_shown;
+    return s;
+  }
   switch (id) {
     case AxisId::Node:
-    case AxisId::SampleDist:
-    case AxisId::ImageFactor:
-    case AxisId::Ert:
-    case AxisId::Ess:
-    case AxisId::Adaptive:
     case AxisId::Samples:
     case AxisId::ErtPercent:
     case AxisId::Td:

@@ -23,27 +23,22 @@
 #include <vector>
 
 #include "common/metric_record.hpp"
+#include "common/render_params.hpp"
 #include "common/result.hpp"
 
 namespace voltune::pcp {
 
+// The axes: the node and the frame, then one per render parameter the
+// table plots (render_param_table() rows with PlotUse, in table order: from
+// FirstParam on), then the record's costs and qualities.
 enum class AxisId : std::uint8_t {
   // identity
   Node,
   Frame,
-  // parameters
-  SampleDist,
-  ImageFactor,
-  Ert,
-  ErtThreshold,
-  Ess,
-  EssFactor,
-  Adaptive,
-  Shading,
-  EssGrid,
-  Pregrad,
+  // parameters: FirstParam .. FirstParam + kPlottedParams - 1 (param_axis())
+  FirstParam,
   // cost
-  Util,
+  Util = FirstParam + kPlottedParams,
   Samples,
   NonEmpty,
   Rays,
@@ -59,6 +54,18 @@ enum class AxisId : std::uint8_t {
 };
 inline constexpr std::size_t kAxisCount = static_cast<std::size_t>(AxisId::Ssim) + 1;
 constexpr std::size_t index_of(AxisId id) { return static_cast<std::size_t>(id); }
+
+// The axis of a plotted parameter by its axis name ("sampleDist", "pregrad").
+// A name the table does not plot is a compile-time error where constant.
+constexpr AxisId param_axis(std::string_view name) {
+  std::size_t i = 0;
+  for (const auto& row : render_param_table()) {
+    if (row.plot == PlotUse::None) continue;
+    if (row.axis_name() == name) return static_cast<AxisId>(index_of(AxisId::FirstParam) + i);
+    ++i;
+  }
+  throw "no plotted parameter of that name";  // not constant: a compile error in constant contexts
+}
 
 // Continuous: a number. Toggle: 0 (off) / 1 (on). Categorical: a small
 // integer (the node index), ticks labelled with the category names.
@@ -99,8 +106,8 @@ struct AxisSettings {
 };
 
 // What an axis starts with: auto range, linear, not inverted; visible for the
-// default twelve (node, sampleDist, imageFactor, ert, ess, adaptive, samples,
-// ert_percent, td, time_ms, psnr, mssim).
+// default twelve (node, the parameters the table shows by default: sampleDist,
+// imageFactor, ert, ess, adaptive; samples, ert_percent, td, time_ms, psnr, mssim).
 AxisSettings default_axis_settings(AxisId id);
 
 // The range an axis currently spans, in data units (min < max; both > 0 on

@@ -30,12 +30,12 @@ TEST_CASE("axis table covers every axis once, in id order", "[head.pcp]") {
   }
   CHECK(keys.size() == kAxisCount);
   CHECK(kAxisCount == 24);  // 12 metrics, 10 parameters, frame, node
-  CHECK(axis_by_key("essGrid") == AxisId::EssGrid);
-  CHECK(axis_by_key("pregrad") == AxisId::Pregrad);
+  CHECK(axis_by_key("essGrid") == param_axis("essGrid"));
+  CHECK(axis_by_key("pregrad") == param_axis("pregrad"));
   CHECK(axis_by_key("time_ms") == AxisId::TimeMs);
-  CHECK(axis_by_key("sampleDist") == AxisId::SampleDist);
+  CHECK(axis_by_key("sampleDist") == param_axis("sampleDist"));
   CHECK_FALSE(axis_by_key("nonsense").has_value());
-  CHECK(axis_def(AxisId::Ert).kind == AxisKind::Toggle);
+  CHECK(axis_def(param_axis("ert")).kind == AxisKind::Toggle);
   CHECK(axis_def(AxisId::Node).kind == AxisKind::Categorical);
 }
 
@@ -50,11 +50,11 @@ TEST_CASE("extract_values reads every axis of a record once", "[head.pcp]") {
   const AxisValues v = extract_values(r, 3);
   CHECK(v[index_of(AxisId::Node)] == 3.0);
   CHECK(v[index_of(AxisId::Frame)] == 42.0);
-  CHECK(v[index_of(AxisId::SampleDist)] == 0.25);
-  CHECK(v[index_of(AxisId::ImageFactor)] == 2.0);
-  CHECK(v[index_of(AxisId::Ert)] == 0.0);
-  CHECK(v[index_of(AxisId::Ess)] == 1.0);
-  CHECK(v[index_of(AxisId::EssFactor)] == 8.0);
+  CHECK(v[index_of(param_axis("sampleDist"))] == 0.25);
+  CHECK(v[index_of(param_axis("imageFactor"))] == 2.0);
+  CHECK(v[index_of(param_axis("ert"))] == 0.0);
+  CHECK(v[index_of(param_axis("ess"))] == 1.0);
+  CHECK(v[index_of(param_axis("essFactor"))] == 8.0);
   CHECK(v[index_of(AxisId::Samples)] == 100000.0);
   CHECK(v[index_of(AxisId::TimeMs)] == 10.0);
   CHECK(v[index_of(AxisId::FrameMs)] == 12.0);
@@ -66,20 +66,20 @@ TEST_CASE("extract_values reads every axis of a record once", "[head.pcp]") {
 TEST_CASE("default axis order and the visible subset", "[head.pcp]") {
   PcpModel m;
   REQUIRE(m.axis_order().size() == kAxisCount);
-  const std::vector<AxisId> expected{AxisId::Node,    AxisId::SampleDist, AxisId::ImageFactor, AxisId::Ert,
-                                     AxisId::Ess,     AxisId::Adaptive,   AxisId::Samples,     AxisId::ErtPercent,
+  const std::vector<AxisId> expected{AxisId::Node,    param_axis("sampleDist"), param_axis("imageFactor"), param_axis("ert"),
+                                     param_axis("ess"),     param_axis("adaptive"),   AxisId::Samples,     AxisId::ErtPercent,
                                      AxisId::Td,      AxisId::TimeMs,     AxisId::Psnr,        AxisId::Mssim};
   CHECK(m.visible_axes() == expected);
 
-  m.set_visible(AxisId::Ert, false);
+  m.set_visible(param_axis("ert"), false);
   m.set_visible(AxisId::Frame, true);
   const auto v = m.visible_axes();
   REQUIRE(v.size() == 12);
   CHECK(v[0] == AxisId::Node);
   CHECK(v[1] == AxisId::Frame);  // takes its place in the full order
-  CHECK(std::find(v.begin(), v.end(), AxisId::Ert) == v.end());
-  m.set_visible(AxisId::Ert, true);
-  CHECK(m.visible_axes()[4] == AxisId::Ert);  // back where it was
+  CHECK(std::find(v.begin(), v.end(), param_axis("ert")) == v.end());
+  m.set_visible(param_axis("ert"), true);
+  CHECK(m.visible_axes()[4] == param_axis("ert"));  // back where it was
 }
 
 TEST_CASE("move_axis has drag-to-reorder semantics", "[head.pcp]") {
@@ -172,7 +172,7 @@ TEST_CASE("fixed range and scale changes are checked", "[head.pcp]") {
   CHECK(bad.error().message.find("time_ms") != std::string::npos);
   CHECK(m.settings(AxisId::TimeMs).auto_range);  // unchanged
 
-  CHECK_FALSE(m.set_scale(AxisId::Ert, Scale::Log));
+  CHECK_FALSE(m.set_scale(param_axis("ert"), Scale::Log));
   CHECK_FALSE(m.set_scale(AxisId::Node, Scale::Log));
   REQUIRE(m.set_fixed_range(AxisId::Samples, 0.0, 100.0));
   CHECK_FALSE(m.set_scale(AxisId::Samples, Scale::Log));  // min 0 on a log axis
@@ -242,8 +242,8 @@ TEST_CASE("auto range pads the data, constant data maps to the middle", "[head.p
   }
   SECTION("toggle and node axes place their categories evenly") {
     m.set_nodes({"a", "b", "c", "d"});
-    CHECK(*m.normalised(AxisId::Ert, 0.0) == Approx(0.25f));
-    CHECK(*m.normalised(AxisId::Ert, 1.0) == Approx(0.75f));
+    CHECK(*m.normalised(param_axis("ert"), 0.0) == Approx(0.25f));
+    CHECK(*m.normalised(param_axis("ert"), 1.0) == Approx(0.75f));
     CHECK(*m.normalised(AxisId::Node, 0.0) == Approx(0.125f));
     CHECK(*m.normalised(AxisId::Node, 3.0) == Approx(0.875f));
     PcpModel single;
@@ -317,7 +317,7 @@ TEST_CASE("ticks: nice linear steps, decades on log axes, category names", "[hea
   CHECK(ts.front().t == Approx(1.0));  // 1 at the top of an inverted axis
 
   AxisSettings plain;
-  ts = axis_ticks(axis_def(AxisId::Ert), plain, {-0.5, 1.5}, {}, 5);
+  ts = axis_ticks(axis_def(param_axis("ert")), plain, {-0.5, 1.5}, {}, 5);
   REQUIRE(ts.size() == 2);
   CHECK(ts[0].label == "off");
   CHECK(ts[1].label == "on");
@@ -344,10 +344,10 @@ TEST_CASE("the lever axes show what ran: essGrid from the parameters, pregrad fr
   r.params.ess_grid = false;
   r.params.gradients = GradientSource::Auto;
   r.variant = "shading+pregrad+ert+ess+adaptive+counters";
-  CHECK(axis_def(AxisId::EssGrid).extract(r, 0) == 0.0);
-  CHECK(axis_def(AxisId::Pregrad).extract(r, 0) == 1.0);
+  CHECK(axis_def(param_axis("essGrid")).extract(r, 0) == 0.0);
+  CHECK(axis_def(param_axis("pregrad")).extract(r, 0) == 1.0);
   r.variant = "ert+ess+adaptive+grid+counters";  // auto without shading: the scalar texture
   r.params.ess_grid = true;
-  CHECK(axis_def(AxisId::EssGrid).extract(r, 0) == 1.0);
-  CHECK(axis_def(AxisId::Pregrad).extract(r, 0) == 0.0);
+  CHECK(axis_def(param_axis("essGrid")).extract(r, 0) == 1.0);
+  CHECK(axis_def(param_axis("pregrad")).extract(r, 0) == 0.0);
 }

@@ -91,9 +91,9 @@ TEST_CASE("ranges on two axes AND", "[head.pcp]") {
   m.add_brush(AxisId::TimeMs, {2.0, 6.0});
   m.add_brush(AxisId::Psnr, {34.0, 40.0});  // frames 4..8
   CHECK(selected(m) == std::set<std::uint64_t>{4, 5, 6});
-  m.add_brush(AxisId::Ert, {1.0, 1.0});  // even frames
+  m.add_brush(param_axis("ert"), {1.0, 1.0});  // even frames
   CHECK(selected(m) == std::set<std::uint64_t>{4, 6});
-  m.clear_brushes(AxisId::Ert);
+  m.clear_brushes(param_axis("ert"));
   CHECK(selected(m) == std::set<std::uint64_t>{4, 5, 6});
   m.clear_brushes();
   CHECK_FALSE(m.has_active_brushes());

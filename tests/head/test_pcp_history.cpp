@@ -289,7 +289,7 @@ TEST_CASE("global parameters come from the first node, disagreement is flagged",
   const PcpLine& l = m.lines()[0];
   CHECK(l.mixed);
   CHECK(l.params.sample_dist == 0.5);  // node a comes first in node order, whatever arrived first
-  CHECK(value(l, AxisId::SampleDist) == 0.5);
+  CHECK(value(l, param_axis("sampleDist")) == 0.5);
 }
 
 TEST_CASE("global lines: one per frame, the newest N frames", "[head.pcp]") {
