@@ -5,7 +5,7 @@ target_include_directories(voltune_common PUBLIC "${PROJECT_SOURCE_DIR}")
 target_include_directories(voltune_common SYSTEM PRIVATE "${TEEM_INCLUDE_DIR}")
 target_compile_definitions(voltune_common PUBLIC GLM_ENABLE_EXPERIMENTAL)
 target_link_libraries(voltune_common
-  PUBLIC glm::glm nlohmann_json::nlohmann_json Threads::Threads
+  PUBLIC glm::glm nlohmann_json::nlohmann_json CLI11::CLI11 Threads::Threads
   PRIVATE voltune_warnings PkgConfig::STB ZLIB::ZLIB ${TEEM_LIBRARY})
 add_subdirectory(net)
 add_subdirectory(gpu)

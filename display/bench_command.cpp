@@ -24,16 +24,15 @@ CLI::App* add_bench_command(CLI::App& app, BenchCommandOptions& o) {
   cmd->add_option("--width", o.width, "Image width")->capture_default_str()->check(CLI::Range(1u, 65536u));
   cmd->add_option("--height", o.height, "Image height")->capture_default_str()->check(CLI::Range(1u, 65536u));
   cmd->add_option("--camera", o.camera, "orbit:AZ,EL[,DIST] or FILE.json")->capture_default_str();
-  cmd->add_option("--sample-dist", o.sample_dist, "Step length in voxels")->capture_default_str();
-  cmd->add_option("--image-factor", o.image_factor, "Image downscale factor")->capture_default_str();
+  o.params.add_to(*cmd);  // the base every variant modifies: the table's flags
   cmd->add_option("--repeat", o.repeat, "Timed frames per variant (after one warm-up)")->capture_default_str()
       ->check(CLI::Range(1u, 1000u));
   cmd->add_option("--variants", o.variants,
-                  "Comma-separated variants, each modifiers joined by '+': all, plain, no-shading, no-ert, "
-                  "no-ess (x n rule), no-adaptive, no-grid (occupancy grid), no-skip (neither), central / "
-                  "pregrad (gradients), paper (x n rule, no grid, central gradients), no-counters, "
-                  "no-balance (identity workgroup order), split-loop (search and composite in separate loops), row-lanes (8 invocations = a row of 8 pixels, "
-                  "not 4 x 2)")
+                  "Comma-separated variants, each modifiers joined by '+': a switch of the table as its flag "
+                  "without dashes (no-shading, no-ert, no-ess, no-adaptive, no-ess-grid), a choice by name "
+                  "(auto, central, precomputed), or all, plain, no-skip (no ess, adaptive, essGrid), paper (x n rule, "
+                  "no essGrid, central gradients), no-counters, no-balance (identity workgroup order), split-loop "
+                  "(search and composite in separate loops), row-lanes (8 invocations = a row of 8 pixels, not 4 x 2)")
       ->capture_default_str();
   cmd->add_option("--json", o.json_out, "Also write the figures as JSON");
   cmd->add_option("--device", o.gpu.device, "Vulkan device: index or name substring");
@@ -43,9 +42,26 @@ CLI::App* add_bench_command(CLI::App& app, BenchCommandOptions& o) {
 
 namespace {
 
-constexpr const char* kVariantHelp =
-    "all, plain, no-shading, no-ert, no-ess, no-adaptive, no-grid, no-skip, central, pregrad, paper, "
-    "no-counters, no-balance, split-loop, row-lanes; join with '+'";
+// Modifiers beyond the table's switches and choices.
+constexpr const char* kBenchModifiers = "all, plain, no-skip, paper, no-counters, no-balance, split-loop, row-lanes";
+
+// A table switch by its flag without dashes ("no-ess-grid"), or a choice by
+// name ("central"): the same spelling as the render command's flags.
+bool apply_param_modifier(const std::string& m, RenderParams& p) {
+  for (const auto& row : render_param_table()) {
+    if (row.kind == ParamKind::Bool && param_flag(row).substr(2) == m) {
+      row.set(p, 0, row.get(RenderParams{}, 0) != 0.0 ? 0.0 : 1.0);
+      return true;
+    }
+    for (std::size_t k = 0; row.kind == ParamKind::Choice && k < row.choices.size(); ++k) {
+      if (row.choices[k] == m) {
+        row.set(p, 0, static_cast<double>(k));
+        return true;
+      }
+    }
+  }
+  return false;
+}
 
 struct Variant {
   std::string name;
@@ -57,26 +73,12 @@ struct Variant {
 // ("paper+no-shading").
 Status apply_modifier(const std::string& m, Variant& v) {
   RenderParams& p = v.params;
-  if (m == "all") {
+  if (apply_param_modifier(m, p) || m == "all") {
   } else if (m == "plain") {
     p.shading = p.ert = p.ess = p.adaptive = p.ess_grid = false;
     v.options.counters = false;
-  } else if (m == "no-shading") {
-    p.shading = false;
-  } else if (m == "no-ert") {
-    p.ert = false;
-  } else if (m == "no-ess") {
-    p.ess = false;
-  } else if (m == "no-adaptive") {
-    p.adaptive = false;
-  } else if (m == "no-grid") {
-    p.ess_grid = false;
   } else if (m == "no-skip") {
     p.ess = p.adaptive = p.ess_grid = false;
-  } else if (m == "central") {
-    p.gradients = GradientSource::Central;
-  } else if (m == "pregrad") {
-    p.gradients = GradientSource::Precomputed;
   } else if (m == "paper") {
     // The paper's ray caster: x n skipping with backtracking, central differences.
     p.ess = p.adaptive = true;
@@ -91,7 +93,12 @@ Status apply_modifier(const std::string& m, Variant& v) {
   } else if (m == "row-lanes") {
     v.options.footprint = false;
   } else {
-    return make_error("unknown bench variant '" + m + "' (" + std::string(kVariantHelp) + ")");
+    std::string known;
+    for (const auto& row : render_param_table()) {
+      if (row.kind == ParamKind::Bool) known += param_flag(row).substr(2) + ", ";
+      for (const auto c : row.choices) known += std::string(c) + ", ";
+    }
+    return make_error("unknown bench variant '" + m + "' (" + known + kBenchModifiers + "; join with '+')");
   }
   return ok_status();
 }
@@ -108,13 +115,12 @@ Result<Variant> parse_variant(const std::string& name, const RenderParams& base)
 }  // namespace
 
 int run_bench_command(const BenchCommandOptions& o) {
-  RenderParams base;
-  base.sample_dist = o.sample_dist;
-  base.image_factor = o.image_factor;
-  if (auto s = validate(base); !s) {
-    std::cerr << "voltune-display bench: " << s.error().message << "\n";
+  auto given = o.params.apply(RenderParams{});
+  if (!given) {
+    std::cerr << "voltune-display bench: " << given.error().message << "\n";
     return 2;
   }
+  const RenderParams base = *given;
   std::vector<Variant> variants;
   std::stringstream list(o.variants);
   for (std::string name; std::getline(list, name, ',');) {
@@ -180,7 +186,7 @@ int run_bench_command(const BenchCommandOptions& o) {
     }
 
     std::printf("# voltune-display bench: %s, %ux%u, %s, sampleDist %g, imageFactor %g\n", o.volume.c_str(),
-                o.width, o.height, o.camera.c_str(), o.sample_dist, o.image_factor);
+                o.width, o.height, o.camera.c_str(), base.sample_dist, base.image_factor);
     std::printf("# device %s (CPU devices: %u worker threads); medians of %u frames, interleaved; ratio = "
                 "time_ms / first variant's\n\n",
                 (*gpu)->device.info().name.c_str(), vk::cpu_device_threads(), o.repeat);

@@ -8,6 +8,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "common/param_flags.hpp"
 #include "display/gpu_context.hpp"
 
 namespace voltune {
@@ -17,8 +18,7 @@ struct BenchCommandOptions {
   std::optional<std::string> tf;
   std::uint32_t width = 1024, height = 1024;
   std::string camera = "orbit:30,20";
-  double sample_dist = 0.5;
-  double image_factor = 1.0;
+  ParamFlags params;  // the base of every variant
   std::uint32_t repeat = 5;
   std::string variants = "all,no-shading,no-ert,no-ess,no-adaptive,no-counters,plain";
   std::optional<std::string> json_out;

@@ -54,19 +54,6 @@ static_assert(sizeof(GpuCounters) == 7 * 8);
 inline constexpr std::uint32_t kCounterSlots = 16;
 inline constexpr std::size_t kCounterSlotBytes = 64;
 
-// Specialization constant ids of raycast.comp.
-namespace spec {
-inline constexpr std::uint32_t kShading = 0;
-inline constexpr std::uint32_t kErt = 1;
-inline constexpr std::uint32_t kEss = 2;
-inline constexpr std::uint32_t kAdaptive = 3;
-inline constexpr std::uint32_t kCounters = 4;
-inline constexpr std::uint32_t kGrid = 5;
-inline constexpr std::uint32_t kPregrad = 6;
-inline constexpr std::uint32_t kSplit = 7;
-inline constexpr std::uint32_t kFootprint = 8;
-inline constexpr std::uint32_t kDirect = 9;
-}  // namespace spec
 
 inline constexpr std::uint32_t kTransferFunctionSize = 1024;
 inline constexpr std::uint32_t kWorkgroupSize = 8;  // 8 x 8 invocations in both passes

@@ -81,10 +81,9 @@ std::uint64_t fingerprint(const Volume& v) {
 RayCaster::RayCaster(vk::Device& device)
     : device_(device),
       raycast_(device, shaders::shader_spirv(shaders::ShaderId::raycast), kBindings,
-               {spec::kShading, spec::kErt, spec::kEss, spec::kAdaptive, spec::kCounters, spec::kGrid,
-                spec::kPregrad, spec::kSplit, spec::kFootprint, spec::kDirect},
-               0, "raycast"),
-      upscale_(device, shaders::shader_spirv(shaders::ShaderId::upscale), kUpscaleBindings, {0, 1}, 0, "upscale"),
+               spec_ids(kRaycastConstants), 0, "raycast"),
+      upscale_(device, shaders::shader_spirv(shaders::ShaderId::upscale), kUpscaleBindings, spec_ids(kUpscaleConstants),
+               0, "upscale"),
       commands_(device, "raycaster.frame"),
       timestamps_(device, kQueryCount, "raycaster.timestamps"),
       linear_sampler_(vk::create_sampler(device, {VK_FILTER_LINEAR, VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE,
@@ -364,9 +363,8 @@ Result<FrameResult> RayCaster::render(const Camera& camera, const TileView& view
   // (low_res_grid), so the ray caster writes them and the upscale pass is skipped.
   const bool direct = result.grid.width == view.tile.width && result.grid.height == view.tile.height &&
                       result.grid.origin_x == view.tile.x && result.grid.origin_y == view.tile.y && !blended;
-  VkPipeline raycast = raycast_.pipeline({v.shading, v.ert, v.ess, v.adaptive, v.counters, v.grid, v.pregrad, options.split_loop,
-                                            options.footprint, direct});
-  VkPipeline upscale = upscale_.pipeline({params.image_factor == 1.0 ? 1u : 0u, blended ? 1u : 0u});
+  VkPipeline raycast = raycast_.pipeline(spec_values(kRaycastConstants, RaycastKey{v, options.split_loop, options.footprint, direct}));
+  VkPipeline upscale = upscale_.pipeline(spec_values(kUpscaleConstants, UpscaleKey{params.image_factor == 1.0, blended}));
 
   VkCommandBuffer cmd = commands_.begin();
   timestamps_.reset(cmd);

@@ -41,23 +41,8 @@ CLI::App* add_render_command(CLI::App& app, RenderCommandOptions& o) {
   cmd->add_option("--wall-size", o.wall_size, "Wall size W,H in pixels");
   cmd->add_option("--camera", o.camera, "orbit:AZ,EL[,DIST] (degrees; DIST in fit distances) or FILE.json")
       ->capture_default_str();
-  cmd->add_option("--sample-dist", o.params.sample_dist, "Step length in voxels of the smallest spacing")
-      ->capture_default_str();
-  cmd->add_option("--image-factor", o.params.image_factor, "Render at 1/F resolution and upscale (F >= 1, real)")
-      ->capture_default_str();
-  cmd->add_option("--ert-threshold", o.params.ert_threshold, "Opacity that ends a ray (early ray termination)")
-      ->capture_default_str();
-  cmd->add_flag("--no-ert", o.no_ert, "Disable early ray termination");
-  cmd->add_option("--ess-factor", o.params.ess_factor, "Steps advanced at once through empty space")
-      ->capture_default_str();
-  cmd->add_flag("--no-ess", o.no_ess, "Disable empty-space skipping");
-  cmd->add_flag("--no-adaptive", o.no_adaptive, "Disable backtracking after a skip");
-  cmd->add_flag("--no-grid", o.no_grid, "Disable skipping of empty bricks (occupancy grid)");
-  cmd->add_option("--gradients", o.gradients, "Shading gradients: auto | central | precomputed")
-      ->capture_default_str();
-  cmd->add_flag("--no-shading", o.no_shading, "Disable Blinn-Phong shading");
+  o.params.add_to(*cmd);  // every render parameter, from the table
   cmd->add_flag("--no-counters", o.no_counters, "Compile the metric counters out");
-  cmd->add_option("--background", o.background, "Background colour R,G,B in [0, 1] (default 0,0,0)");
   cmd->add_option("--repeat", o.repeat, "Render N more timed frames after the first (warm-up) one")
       ->capture_default_str();
   cmd->add_option("--out", o.out, "Output PNG")->capture_default_str();
@@ -119,21 +104,7 @@ TileView tile_view(const RenderCommandOptions& o) {
   return view;
 }
 
-RenderParams render_params(const RenderCommandOptions& o) {
-  RenderParams p = o.params;
-  if (o.no_ert) p.ert = false;
-  if (o.no_ess) p.ess = false;
-  if (o.no_adaptive) p.adaptive = false;
-  if (o.no_grid) p.ess_grid = false;
-  p.gradients = require(parse_gradient_source(o.gradients));
-  if (o.no_shading) p.shading = false;
-  if (o.background) {
-    const auto c = require(parse_doubles(*o.background, ',', 3, "--background"));
-    p.background = {c[0], c[1], c[2]};
-  }
-  if (auto s = validate(p); !s) throw BadInput{s.error().message};
-  return p;
-}
+RenderParams render_params(const RenderCommandOptions& o) { return require(o.params.apply(RenderParams{})); }
 
 
 }  // namespace

@@ -6,7 +6,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include "common/render_params.hpp"
+#include "common/param_flags.hpp"
 #include "common/volume_io.hpp"
 #include "display/gpu_context.hpp"
 
@@ -23,11 +23,8 @@ struct RenderCommandOptions {
   std::optional<std::string> tile;       // X,Y,W,H
   std::optional<std::string> wall_size;  // W,H
   std::string camera = "orbit:30,20";
-  RenderParams params;
-  bool no_ert = false, no_ess = false, no_adaptive = false, no_shading = false, no_counters = false;
-  bool no_grid = false;
-  std::string gradients = "auto";
-  std::optional<std::string> background;  // R,G,B
+  ParamFlags params;  // the table's flags
+  bool no_counters = false;
   std::uint32_t repeat = 0;
   std::string out = "out/render.png";
   std::optional<std::string> metrics;

@@ -16,7 +16,7 @@ std::string ShaderVariant::name() const {
   add(ert, "ert");
   add(ess, "ess");
   add(adaptive, "adaptive");
-  add(grid, "grid");
+  add(ess_grid, "essGrid");
   add(counters, "counters");
   return n.empty() ? "plain" : n;
 }
@@ -37,7 +37,7 @@ VariantChoice choose_variant(const RenderParams& params, const TransferFunction&
   v.ess = params.ess;
   v.adaptive = params.ess && params.adaptive;
   v.counters = context.counters;
-  v.grid = params.ess_grid;
+  v.ess_grid = params.ess_grid;
   const bool fits = context.gradient_bytes > 0 && context.gradient_bytes <= context.gradient_budget;
   v.pregrad = params.shading && params.gradients != GradientSource::Central && fits;
   if (params.shading && params.gradients == GradientSource::Precomputed && !fits) {
@@ -59,9 +59,9 @@ VariantChoice choose_variant(const RenderParams& params, const TransferFunction&
     v.adaptive = false;
     c.notes.push_back("ESS off: the transfer function has no transparent range to skip");
   }
-  if (v.grid && !tf.has_transparent_range()) {
-    v.grid = false;
-    c.notes.push_back("occupancy grid off: the transfer function has no transparent range to skip");
+  if (v.ess_grid && !tf.has_transparent_range()) {
+    v.ess_grid = false;
+    c.notes.push_back("essGrid off: the transfer function has no transparent range to skip");
   }
   return c;
 }

@@ -3,6 +3,8 @@
 // ask for, minus those the scene makes pointless (which is always safe: the
 // image does not change).
 #include <cstddef>
+#include <cstdint>
+#include <string_view>
 #include <string>
 #include <vector>
 
@@ -11,18 +13,74 @@
 
 namespace voltune {
 
+// The effects a compiled ray caster has, named as the render parameters
+// that ask for them (essGrid) or, for pregrad, as what ran of `gradients`.
 struct ShaderVariant {
   bool shading = true;
   bool ert = true;
   bool ess = true;
   bool adaptive = true;
   bool counters = true;
-  bool grid = true;      // occupancy-grid skipping
+  bool ess_grid = true;  // occupancy-grid leaps
   bool pregrad = false;  // precomputed gradients (only with shading)
-  // e.g. "shading+pregrad+ert+ess+adaptive+grid+counters", or "plain" with none.
+  // e.g. "shading+pregrad+ert+ess+adaptive+essGrid+counters", or "plain" with none.
   std::string name() const;
   bool operator==(const ShaderVariant&) const = default;
 };
+
+// What selects one compiled raycast.comp: the variant and how the frame is laid out.
+struct RaycastKey {
+  ShaderVariant variant;
+  bool split_loop = false;  // search and composite in separate loops (bench only)
+  bool footprint = true;    // runs of 8 invocations cover 4 x 2 pixels
+  bool direct = false;      // image factor 1 without blending: the ray caster writes the tile's pixels
+};
+struct UpscaleKey {
+  bool identity = false;  // image factor 1: one sample per pixel
+  bool blend = false;     // the tile has edge-blend ramps
+};
+
+// The specialization constants of a shader, in one list: the constant_id and
+// the name the shader declares (layout(constant_id = N) const bool NAME) and
+// the value for a key. The compute program takes its ids from the list and
+// every pipeline its values; tests/display/test_spec_constants.cpp checks
+// the list against the shader sources.
+template <class Key>
+struct SpecConstant {
+  std::uint32_t id;
+  std::string_view name;
+  bool (*value)(const Key&);
+};
+
+inline constexpr SpecConstant<RaycastKey> kRaycastConstants[] = {
+    {0, "kShading", [](const RaycastKey& k) { return k.variant.shading; }},
+    {1, "kErt", [](const RaycastKey& k) { return k.variant.ert; }},
+    {2, "kEss", [](const RaycastKey& k) { return k.variant.ess; }},
+    {3, "kAdaptive", [](const RaycastKey& k) { return k.variant.adaptive; }},
+    {4, "kCounters", [](const RaycastKey& k) { return k.variant.counters; }},
+    {5, "kEssGrid", [](const RaycastKey& k) { return k.variant.ess_grid; }},
+    {6, "kPregrad", [](const RaycastKey& k) { return k.variant.pregrad; }},
+    {7, "kSplit", [](const RaycastKey& k) { return k.split_loop; }},
+    {8, "kFootprint", [](const RaycastKey& k) { return k.footprint; }},
+    {9, "kDirect", [](const RaycastKey& k) { return k.direct; }},
+};
+inline constexpr SpecConstant<UpscaleKey> kUpscaleConstants[] = {
+    {0, "kIdentity", [](const UpscaleKey& k) { return k.identity; }},
+    {1, "kBlend", [](const UpscaleKey& k) { return k.blend; }},
+};
+
+template <class Key, std::size_t N>
+std::vector<std::uint32_t> spec_ids(const SpecConstant<Key> (&list)[N]) {
+  std::vector<std::uint32_t> ids;
+  for (const auto& c : list) ids.push_back(c.id);
+  return ids;
+}
+template <class Key, std::size_t N>
+std::vector<std::uint32_t> spec_values(const SpecConstant<Key> (&list)[N], const Key& key) {
+  std::vector<std::uint32_t> values;
+  for (const auto& c : list) values.push_back(c.value(key) ? 1u : 0u);
+  return values;
+}
 
 struct VariantChoice {
   ShaderVariant variant;

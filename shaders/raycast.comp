@@ -22,7 +22,7 @@ layout(constant_id = 1) const bool kErt = true;
 layout(constant_id = 2) const bool kEss = true;
 layout(constant_id = 3) const bool kAdaptive = true;
 layout(constant_id = 4) const bool kCounters = true;
-layout(constant_id = 5) const bool kGrid = true;     // occupancy-grid skipping
+layout(constant_id = 5) const bool kEssGrid = true;  // occupancy-grid leaps (essGrid)
 layout(constant_id = 6) const bool kPregrad = false; // value + gradient from one RGBA fetch
 layout(constant_id = 7) const bool kSplit = false;   // search and composite in separate loops
 layout(constant_id = 8) const bool kFootprint = true; // 4 x 2 pixel blocks per 8 invocations
@@ -190,7 +190,7 @@ void main() {
               next = min(s + frame.misc.x, n - 1u);
               jumped = next > s + 1u;
             }
-            if (kGrid) {
+            if (kEssGrid) {
               const vec3 q = q_origin + t * q_dir;
               const ivec3 b = clamp(ivec3(floor(q)), ivec3(0), ivec3(frame.bricks.xyz) - 1);
               const uint r = brick_distance[(uint(b.z) * frame.bricks.y + uint(b.y)) * frame.bricks.x + uint(b.x)];

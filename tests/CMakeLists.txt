@@ -20,7 +20,8 @@ catch_discover_tests(test_common EXTRA_ARGS -w NoTests PROPERTIES TIMEOUT 120)
 file(GLOB test_display_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/display/*.cpp")
 add_executable(test_display ${test_display_sources})
 target_link_libraries(test_display PRIVATE voltune_display voltune_catch_main voltune_warnings)
-target_compile_definitions(test_display PRIVATE VOLTUNE_SHARED_DATA="${VOLTUNE_SHARED_DATA}")
+target_compile_definitions(test_display PRIVATE VOLTUNE_SHARED_DATA="${VOLTUNE_SHARED_DATA}"
+  VOLTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 catch_discover_tests(test_display EXTRA_ARGS -w NoTests PROPERTIES TIMEOUT 300)
 
 # The commands as a user runs them.

@@ -69,6 +69,7 @@ CLI::App* add_gui_command(CLI::App& app, GuiOptions& o) {
   cmd->add_option("--tf", o.tf, "Transfer-function preset or file (default: the volume's)");
   cmd->add_option("--camera", o.camera, "Start view orbit:AZ,EL[,DIST]")->capture_default_str();
   cmd->add_option("--params", o.params, "Start parameters, partial JSON, e.g. '{\"sampleDist\": 1}'")->capture_default_str();
+  o.param_flags.add_to(*cmd);
   cmd->add_option("--frames", o.frames, "Exit after N wall frames all nodes took part in (then --screenshot)");
   cmd->add_option("--screenshot", o.screenshot, "With --frames: PNG of the final GUI frame (+ FILE.json layout)");
   cmd->add_option("--script", o.script, "GUI script: JSON actions by wall frame (docs/gui.md)");
@@ -139,7 +140,8 @@ int run_gui_command(const GuiOptions& o) {
     std::cerr << "voltune-head gui: --params: not JSON (" << e.what() << ")\n";
     return 2;
   }
-  auto params = apply_params(RenderParams{}, params_json, "--params");
+  auto json_params = apply_params(RenderParams{}, params_json, "--params");
+  auto params = json_params ? o.param_flags.apply(*json_params) : json_params;
   if (!params) {
     std::cerr << "voltune-head gui: " << params.error().message << "\n";
     return 2;

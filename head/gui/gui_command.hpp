@@ -9,6 +9,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include "common/param_flags.hpp"
+
 namespace voltune::gui {
 
 struct GuiOptions {
@@ -18,6 +20,7 @@ struct GuiOptions {
   std::string tf;                  // preset or file; default: the volume's preset
   std::string camera = "orbit:20,15,0.5";
   std::string params = "{}";       // partial RenderParams (JSON)
+  ParamFlags param_flags;          // the table's flags, applied after --params
   std::uint64_t frames = 0;        // > 0: exit after this many full wall frames
   std::string screenshot;          // with --frames: PNG of the last GUI frame
   std::string script;              // GUI script (head/gui/gui_script.hpp)

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <vector>
 
 #include <imgui.h>
 
@@ -23,52 +24,65 @@ void optional_value(const char* fmt, const std::optional<double>& v) {
   }
 }
 
+// One widget per parameter the table puts in the GUI, named by its key (the
+// name it has everywhere), its description as the tooltip, greyed out while
+// the switch it depends on is off. True when the user changed it.
+bool param_widget(const ParamRow& row, RenderParams& p) {
+  const std::string name(row.key);
+  const ParamRow* gate = row.gui_enabled_by.empty() ? nullptr : find_param(row.gui_enabled_by);
+  ImGui::BeginDisabled(gate != nullptr && !toggle_state(*gate, p));
+  bool changed = false;
+  switch (row.kind) {
+    case ParamKind::Bool: {
+      bool on = row.get(p, 0) != 0.0;
+      if ((changed = ImGui::Checkbox(name.c_str(), &on))) row.set(p, 0, on ? 1.0 : 0.0);
+      break;
+    }
+    case ParamKind::Number: {
+      float v = static_cast<float>(row.get(p, 0));
+      const ImGuiSliderFlags flags = row.gui_log ? ImGuiSliderFlags_Logarithmic : ImGuiSliderFlags_None;
+      if ((changed = ImGui::SliderFloat(name.c_str(), &v, static_cast<float>(row.gui_lo), static_cast<float>(row.gui_hi),
+                                        "%.3g", flags))) {
+        row.set(p, 0, std::clamp(static_cast<double>(v), row.lo, row.hi));
+      }
+      break;
+    }
+    case ParamKind::Unsigned: {
+      int v = static_cast<int>(row.get(p, 0));
+      if ((changed = ImGui::SliderInt(name.c_str(), &v, static_cast<int>(row.gui_lo), static_cast<int>(row.gui_hi)))) {
+        row.set(p, 0, std::clamp(static_cast<double>(v), row.lo, row.hi));
+      }
+      break;
+    }
+    case ParamKind::Choice: {
+      int v = static_cast<int>(row.get(p, 0));
+      std::vector<const char*> names;
+      for (const auto c : row.choices) names.push_back(c.data());
+      if ((changed = ImGui::Combo(name.c_str(), &v, names.data(), static_cast<int>(names.size())))) row.set(p, 0, v);
+      break;
+    }
+    case ParamKind::Colour: {
+      float c[3] = {static_cast<float>(row.get(p, 0)), static_cast<float>(row.get(p, 1)), static_cast<float>(row.get(p, 2))};
+      if ((changed = ImGui::ColorEdit3(name.c_str(), c))) {
+        for (int i = 0; i < 3; ++i) row.set(p, i, std::clamp(static_cast<double>(c[i]), row.lo, row.hi));
+      }
+      break;
+    }
+  }
+  ImGui::EndDisabled();
+  if (ImGui::IsItemHovered(ImGuiHoveredFlags_AllowWhenDisabled)) {
+    const std::string tip = std::string(row.label) + (row.unit.empty() ? "" : " (" + std::string(row.unit) + ")");
+    ImGui::SetTooltip("%s", tip.c_str());
+  }
+  return changed;
+}
+
 }  // namespace
 
 ParameterRequest parameter_panel(RenderParams& p, std::string& tf_preset, const WallLink& link) {
   ParameterRequest req;
-  float sample_dist = static_cast<float>(p.sample_dist);
-  if (ImGui::SliderFloat("sampleDist", &sample_dist, 0.05f, 4.0f, "%.3f", ImGuiSliderFlags_Logarithmic)) {
-    p.sample_dist = static_cast<double>(sample_dist);
-    req.params_changed = true;
-  }
-  float image_factor = static_cast<float>(p.image_factor);
-  if (ImGui::SliderFloat("imageFactor", &image_factor, 1.0f, 8.0f, "%.2f")) {
-    p.image_factor = static_cast<double>(image_factor);
-    req.params_changed = true;
-  }
-  req.params_changed |= ImGui::Checkbox("ERT", &p.ert);
-  ImGui::SameLine();
-  ImGui::BeginDisabled(!p.ert);
-  float ert = static_cast<float>(p.ert_threshold);
-  ImGui::SetNextItemWidth(ImGui::GetContentRegionAvail().x * 0.6f);
-  if (ImGui::SliderFloat("ERT threshold", &ert, 0.5f, 1.0f, "%.3f")) {
-    p.ert_threshold = static_cast<double>(ert);
-    req.params_changed = true;
-  }
-  ImGui::EndDisabled();
-  req.params_changed |= ImGui::Checkbox("ESS", &p.ess);
-  ImGui::SameLine();
-  ImGui::BeginDisabled(!p.ess);
-  int ess = static_cast<int>(p.ess_factor);
-  ImGui::SetNextItemWidth(ImGui::GetContentRegionAvail().x * 0.6f);
-  if (ImGui::SliderInt("ESS factor", &ess, 1, 32)) {
-    p.ess_factor = static_cast<std::uint32_t>(std::max(1, ess));
-    req.params_changed = true;
-  }
-  ImGui::EndDisabled();
-  req.params_changed |= ImGui::Checkbox("adaptive", &p.adaptive);
-  ImGui::SameLine();
-  req.params_changed |= ImGui::Checkbox("shading", &p.shading);
-  req.params_changed |= ImGui::Checkbox("occupancy grid", &p.ess_grid);
-  {
-    // auto: precomputed when shading is on and the texture fits device memory.
-    int g = static_cast<int>(p.gradients);
-    const char* names[] = {"auto", "central", "precomputed"};
-    if (ImGui::Combo("gradients", &g, names, 3)) {
-      p.gradients = static_cast<GradientSource>(g);
-      req.params_changed = true;
-    }
+  for (const auto& row : render_param_table()) {
+    if (row.in_gui()) req.params_changed |= param_widget(row, p);
   }
 
   const auto presets = transfer_function_presets();

@@ -21,9 +21,9 @@ CLI::App* add_sweep_command(CLI::App& app, SweepCommandOptions& o) {
       "sweep", "Render the reference and every setting of a grid at every view of interest; tables, Pareto fronts, plots");
   cmd->add_option("--wall", o.wall, "Wall configuration (JSON)")->required();
   cmd->add_option("--views", o.views, "Views of interest and scene (JSON, see docs/study.md)")->required();
-  cmd->add_option("--sample-dist", o.sample_dist, "sampleDist values: LIST (0.5,1,2) or A:B:STEP")->required();
-  cmd->add_option("--image-factor", o.image_factor, "imageFactor values: LIST or A:B:STEP")->required();
-  cmd->add_option("--toggle", o.toggles, "Also sweep these on/off: ert,ess,adaptive,shading,essGrid,pregrad (each doubles the grid)");
+  cmd->add_option(range_flag("sampleDist"), o.sample_dist, "sampleDist values: LIST (0.5,1,2) or A:B:STEP")->required();
+  cmd->add_option(range_flag("imageFactor"), o.image_factor, "imageFactor values: LIST or A:B:STEP")->required();
+  cmd->add_option("--toggle", o.toggles, "Also sweep these on/off: " + toggle_names() + " (each doubles the grid)");
   cmd->add_option("--out", o.out_dir, "Output folder (resumes from its metrics.jsonl)")->capture_default_str();
   cmd->add_option("--frames", o.frames, "Frames per setting (overrides the views file's frames_per_setting)")
       ->check(CLI::Range(1, 1000));
@@ -122,10 +122,10 @@ int run_sweep_command(const SweepCommandOptions& o) {
   if (o.frames) views->frames_per_setting = *o.frames;
   if (o.reference_frames) views->reference_frames = *o.reference_frames;
   Grid grid;
-  auto sd = parse_grid(o.sample_dist, "--sample-dist");
+  auto sd = parse_grid(o.sample_dist, range_flag("sampleDist"));
   if (!sd) return bad(sd.error().message);
   grid.sample_dists = *sd;
-  auto f = parse_grid(o.image_factor, "--image-factor");
+  auto f = parse_grid(o.image_factor, range_flag("imageFactor"));
   if (!f) return bad(f.error().message);
   grid.image_factors = *f;
   auto toggles = parse_toggles(o.toggles, "--toggle");

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <sstream>
 
+#include "common/param_flags.hpp"
+
 namespace voltune::sweep {
 
 namespace {
@@ -120,6 +122,14 @@ Result<std::vector<Toggle>> parse_toggles(std::string_view text, const std::stri
   }
   return out;
 }
+
+std::string toggle_names() {
+  std::string out;
+  for (Toggle t : all_toggles()) out += (out.empty() ? "" : ",") + std::string(t->toggle_name());
+  return out;
+}
+
+std::string range_flag(std::string_view key) { return param_flag(*find_param(key)); }
 
 std::string toggles_text(const RenderParams& p) {
   std::string out;

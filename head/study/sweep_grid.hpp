@@ -31,6 +31,10 @@ std::vector<Toggle> all_toggles();
 // A list of toggle names ("ert,essGrid"; any subset, any order, no
 // duplicates); "" is the empty list.
 Result<std::vector<Toggle>> parse_toggles(std::string_view text, const std::string& what);
+// "ert,ess,adaptive,shading,essGrid,pregrad": the names --toggle takes.
+std::string toggle_names();
+// The flag of a ranged parameter as every command spells it ("--sample-dist").
+std::string range_flag(std::string_view key);
 // "ert ess -adaptive shading essGrid pregrad": every toggle's state ("-": off).
 std::string toggles_text(const RenderParams& p);
 

@@ -28,9 +28,11 @@ CLI::App* add_tune_command(CLI::App& app, TuneCommandOptions& o) {
       ->required()
       ->check(CLI::PositiveNumber);
   cmd->add_option("--metric", o.metric, "Quality to maximise: mssim or psnr")->capture_default_str();
-  cmd->add_option("--sample-dist", o.sample_dist, "Candidate sampleDist values: LIST or A:B:STEP (default 0.5..4)");
-  cmd->add_option("--image-factor", o.image_factor, "Candidate imageFactor values: LIST or A:B:STEP (default 1..4)");
-  cmd->add_option("--toggle", o.toggles, "Also search these on/off: ert,ess,adaptive,shading,essGrid,pregrad");
+  cmd->add_option(sweep::range_flag("sampleDist"), o.sample_dist,
+                  "Candidate sampleDist values: LIST or A:B:STEP (default 0.5..4)");
+  cmd->add_option(sweep::range_flag("imageFactor"), o.image_factor,
+                  "Candidate imageFactor values: LIST or A:B:STEP (default 1..4)");
+  cmd->add_option("--toggle", o.toggles, "Also search these on/off: " + sweep::toggle_names());
   cmd->add_option("--view", o.only_views, "Tune for this view of the views file only (repeatable; default: all)");
   cmd->add_option("--out", o.out_dir, "Output folder (metrics.jsonl, tune.json)")->capture_default_str();
   cmd->add_option("--frames", o.frames, "Frames per measurement (overrides the views file's frames_per_setting)")
@@ -81,12 +83,12 @@ int run_tune_command(const TuneCommandOptions& o) {
   if (!metric) return bad(metric.error().message);
   Space space = default_space(views->params);
   if (!o.sample_dist.empty()) {
-    auto v = sweep::parse_grid(o.sample_dist, "--sample-dist");
+    auto v = sweep::parse_grid(o.sample_dist, sweep::range_flag("sampleDist"));
     if (!v) return bad(v.error().message);
     space.sample_dists = *v;
   }
   if (!o.image_factor.empty()) {
-    auto v = sweep::parse_grid(o.image_factor, "--image-factor");
+    auto v = sweep::parse_grid(o.image_factor, sweep::range_flag("imageFactor"));
     if (!v) return bad(v.error().message);
     space.image_factors = *v;
   }

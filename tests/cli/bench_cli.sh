@@ -11,10 +11,10 @@ trap 'rm -rf "$tmp"' EXIT
 fail() { echo "FAIL: $*" >&2; exit 1; }
 
 "$bin" bench --volume ml:32 --width 40 --height 32 --repeat 1 \
-  --variants all,paper,no-grid+central,no-skip+no-counters,split-loop,row-lanes --json "$tmp/b.json" --validate \
+  --variants all,paper,no-ess-grid+central,no-skip+no-counters,split-loop,row-lanes --json "$tmp/b.json" --validate \
   >"$tmp/b.md"
 grep -q "^| paper | shading+ert+ess+adaptive+counters |" "$tmp/b.md" || fail "paper is not the paper's variant: $(cat "$tmp/b.md")"
-grep -q "^| no-grid+central | shading+ert+ess+adaptive+counters |" "$tmp/b.md" || fail "modifiers do not combine"
+grep -q "^| no-ess-grid+central | shading+ert+ess+adaptive+counters |" "$tmp/b.md" || fail "modifiers do not combine"
 grep -q "^# memory: volume 0.0 MiB, precomputed gradients 0.1 MiB" "$tmp/b.md" || fail "memory line missing: $(head -5 "$tmp/b.md")"
 
 # The tables land between the markers and nowhere else.
@@ -27,7 +27,7 @@ j = json.load(open(sys.argv[2]))
 assert doc.startswith("before\n<!-- bench:begin -->\n") and doc.endswith("<!-- bench:end -->\nafter\n"), doc
 assert "old" not in doc, doc
 names = [v["name"] for v in j["variants"]]
-assert names == ["all", "paper", "no-grid+central", "no-skip+no-counters", "split-loop", "row-lanes"], names
+assert names == ["all", "paper", "no-ess-grid+central", "no-skip+no-counters", "split-loop", "row-lanes"], names
 for v in j["variants"]:
     assert f"| {v['name']} | {v['compiled']} |" in doc, v["name"]
     assert v["time_ms"] > 0 and len(v["time_ms_frames"]) == 1, v

@@ -47,7 +47,7 @@ TEST_CASE("The occupancy grid leaves every image bit-identical and takes fewer s
     const FrameResult b = render_or_fail(caster, cam, view, grid);
     INFO(spec << " az " << v.az << " el " << v.el << " dist " << v.dist << ": samples " << a.counters->samples
               << " -> " << b.counters->samples);
-    CHECK(b.variant.variant.grid);
+    CHECK(b.variant.variant.ess_grid);
     CHECK(b.image == a.image);
     CHECK(b.counters->non_empty == a.counters->non_empty);  // every sample with opacity > 0 is still taken
     CHECK(b.counters->samples <= a.counters->samples);

@@ -71,7 +71,7 @@ tune() { "$head_bin" tune --wall "$work/wall.json" --views "$work/views.json" --
            --image-factor 1,2 --frames 1 --out "$work/tune" --local "$@"; }
 tune --budget-ms 100000 > "$work/tune.log" 2>&1 || { cat "$work/tune.log"; fail "tune exited $?"; }
 cat "$work/tune.log"
-grep -q '^choice: sd=0.5 f=1 ert ess adaptive shading essGrid pregrad  (verified' "$work/tune.log" || fail "tune choice"
+grep -q '^choice: sampleDist=0.5 imageFactor=1 ert ess adaptive shading essGrid pregrad  (verified' "$work/tune.log" || fail "tune choice"
 grep -q 'required speedup' "$work/tune.log" || fail "required speedup"
 grep -q 'search cost: .* the full grid: 10 measurements' "$work/tune.log" || fail "search cost"
 [ -s "$work/tune/tune.json" ] || fail "tune.json"
@@ -80,19 +80,19 @@ tune --budget-ms 0.001 > "$work/tune3.log" 2>&1
 rc=$?
 set -e
 [ $rc -eq 3 ] || { cat "$work/tune3.log"; fail "impossible budget: exit $rc, expected 3"; }
-grep -q 'no setting meets the budget; fastest: sd=1 f=2' "$work/tune3.log" || fail "fastest setting"
+grep -q 'no setting meets the budget; fastest: sampleDist=1 imageFactor=2' "$work/tune3.log" || fail "fastest setting"
 
 echo "== tune --replay: the same search on the sweep's records picks the grid's best"
 "$head_bin" tune --wall "$work/wall.json" --views "$work/views.json" --sample-dist 0.5,1 --image-factor 1,2 \
   --budget-ms 100000 --replay "$work/out" --out "$work/replay" > "$work/replay.log" 2>&1 \
   || { cat "$work/replay.log"; fail "replay exited $?"; }
-grep -q '^choice: sd=0.5 f=1 ert' "$work/replay.log" || { cat "$work/replay.log"; fail "replay choice"; }
+grep -q '^choice: sampleDist=0.5 imageFactor=1 ert' "$work/replay.log" || { cat "$work/replay.log"; fail "replay choice"; }
 set +e
 "$head_bin" tune --wall "$work/wall.json" --views "$work/views.json" --sample-dist 0.5,3 --image-factor 1 \
   --budget-ms 1 --replay "$work/out" --out "$work/replay" > "$work/replay2.log" 2>&1
 rc=$?
 set -e
-[ $rc -eq 1 ] && grep -q 'the sweep has no frames of sd=3' "$work/replay2.log" || { cat "$work/replay2.log"; fail "replay of a setting the sweep lacks: exit $rc"; }
+[ $rc -eq 1 ] && grep -q 'the sweep has no frames of sampleDist=3' "$work/replay2.log" || { cat "$work/replay2.log"; fail "replay of a setting the sweep lacks: exit $rc"; }
 
 echo "== bad input exits 2 and names the flag or field"
 expect2() {
