@@ -84,6 +84,11 @@ class Search {
   }
   double correction(std::size_t gi) const { return ratios_[gi].empty() ? 1.0 : median(ratios_[gi]); }
 
+  Status measure_references();
+  Status measure_anchor_and_axes();
+  Result<std::size_t> search_and_verify();
+  Status settle_choice(std::size_t verifications);
+  void summarise_choice();
   Result<Measurement> call(std::size_t v, const std::optional<RenderParams>& s, const std::string& phase,
                            std::optional<double> predicted);
   // Measures what is missing of point p, slowest predicted view first, and
@@ -136,6 +141,7 @@ class Search {
   std::vector<RenderParams> g_;
   std::size_t ns_ = 0, nf_ = 0, ng_ = 0, nv_ = 0;
   std::size_t critical_ = 0;  // the slowest view at the anchor
+  double t_ref_ = 0.0;        // the slowest view's reference time
   std::vector<double> t_anchor_, r_s_, r_f_, r_g_;
   std::vector<std::vector<double>> ratios_;  // per toggle combination: measured / predicted
   std::vector<std::vector<std::optional<Measurement>>> known_;  // [point][view]
@@ -330,27 +336,41 @@ Result<TuneResult> Search::run() {
   result_.full_grid_frames = static_cast<std::uint64_t>(nv_) *
                              (opt_.reference_frames + static_cast<std::uint64_t>(known_.size()) * opt_.frames_per_setting);
 
+  // A cancelled search returns what it has; any other error is the result.
   const auto finish_stopped = [&](const Error& e) -> Result<TuneResult> {
     if (!stop_) return e;
     result_.check = model_check(model_pairs_);
     return result_;
   };
+  if (auto s = measure_references(); !s) return finish_stopped(s.error());
+  if (auto s = measure_anchor_and_axes(); !s) return finish_stopped(s.error());
+  auto verifications = search_and_verify();
+  if (!verifications) return finish_stopped(verifications.error());
+  if (auto s = settle_choice(*verifications); !s) return finish_stopped(s.error());
+  summarise_choice();
+  result_.check = model_check(model_pairs_);
+  return result_;
+}
 
-  // 1. The reference on every view.
+// 1. The reference on every view.
+Status Search::measure_references() {
   for (std::size_t v = 0; v < nv_; ++v) {
     auto m = call(v, std::nullopt, "reference", std::nullopt);
-    if (!m) return finish_stopped(m.error());
+    if (!m) return m.error();
     result_.reference_ms.push_back(m->time_ms);
   }
-  const double t_ref = *std::max_element(result_.reference_ms.begin(), result_.reference_ms.end());
-  result_.required_speedup = t_ref / opt_.budget_ms;
+  t_ref_ = *std::max_element(result_.reference_ms.begin(), result_.reference_ms.end());
+  result_.required_speedup = t_ref_ / opt_.budget_ms;
+  return ok_status();
+}
 
-  // 2. The anchor everywhere, then the axes on the slowest view.
+// 2. The anchor everywhere, then the axes on the slowest view.
+Status Search::measure_anchor_and_axes() {
   const std::size_t anchor = id(0, 0, 0);
   t_anchor_.assign(nv_, 0.0);
   for (std::size_t v = 0; v < nv_; ++v) {
     auto m = call(v, setting(anchor), "anchor", std::nullopt);
-    if (!m) return finish_stopped(m.error());
+    if (!m) return m.error();
     known_[anchor][v] = *m;
     t_anchor_[v] = m->time_ms;
   }
@@ -377,7 +397,7 @@ Result<TuneResult> Search::run() {
   std::size_t last = 0;
   for (std::size_t si = 1; si < ns_ && !fits; ++si) {
     auto m = call(critical_, setting(id(0, si, 0)), "axis", std::nullopt);
-    if (!m) return finish_stopped(m.error());
+    if (!m) return m.error();
     known_[id(0, si, 0)][critical_] = *m;
     r_s_[si] = ratio(m->time_ms);
     last = si;
@@ -388,7 +408,7 @@ Result<TuneResult> Search::run() {
   last = 0;
   for (std::size_t fi = 1; fi < nf_ && !fits; ++fi) {
     auto m = call(critical_, setting(id(0, 0, fi)), "axis", std::nullopt);
-    if (!m) return finish_stopped(m.error());
+    if (!m) return m.error();
     known_[id(0, 0, fi)][critical_] = *m;
     r_f_[fi] = ratio(m->time_ms);
     last = fi;
@@ -397,7 +417,7 @@ Result<TuneResult> Search::run() {
   extrapolate(r_f_, f_, last, -2.0);
   for (std::size_t gi = 1; gi < ng_; ++gi) {
     auto m = call(critical_, setting(id(gi, 0, 0)), "axis", std::nullopt);
-    if (!m) return finish_stopped(m.error());
+    if (!m) return m.error();
     known_[id(gi, 0, 0)][critical_] = *m;
     r_g_[gi] = ratio(m->time_ms);
   }
@@ -411,18 +431,22 @@ Result<TuneResult> Search::run() {
     }
   }
   consider(anchor);
+  return ok_status();
+}
 
-  // 3.-5. Search, verify, search on if the choice missed the budget.
+// 3.-5. Search, verify, search on if the choice missed the budget; returns
+// how many candidates were verified.
+Result<std::size_t> Search::search_and_verify() {
   std::size_t verifications = 0;
   while (true) {
-    if (auto s = branch_and_bound(); !s) return finish_stopped(s.error());
+    if (auto s = branch_and_bound(); !s) return s.error();
     if (!incumbent_ || !opt_.verify || verifications >= opt_.max_verifications) break;
     const std::size_t p = *incumbent_;
     ++verifications;
     std::vector<Measurement> fresh;
     for (std::size_t v = 0; v < nv_; ++v) {
       auto m = call(v, setting(p), "verify", predict(v, p));
-      if (!m) return finish_stopped(m.error());
+      if (!m) return m.error();
       fresh.push_back(*m);
     }
     double worst = 0.0;
@@ -444,6 +468,11 @@ Result<TuneResult> Search::run() {
     recompute_incumbent();
   }
 
+  return verifications;
+}
+
+// The best point found, or (nothing fits) the fastest one, measured everywhere.
+Status Search::settle_choice(std::size_t verifications) {
   if (incumbent_) {
     result_.found = true;
     result_.feasible = !opt_.verify || result_.verified;
@@ -471,12 +500,16 @@ Result<TuneResult> Search::run() {
         fastest = p;
       }
     }
-    if (auto s = measure_all(fastest, "fastest"); !s) return finish_stopped(s.error());
+    if (auto s = measure_all(fastest, "fastest"); !s) return s;
     result_.choice = setting(fastest);
     for (std::size_t v = 0; v < nv_; ++v) result_.per_view.push_back(*known_[fastest][v]);
     result_.note = "no setting of the grid meets the budget of " + std::to_string(opt_.budget_ms) +
                    " ms on every view; the choice is the fastest setting";
   }
+  return ok_status();
+}
+
+void Search::summarise_choice() {
   if (!result_.per_view.empty()) {
     result_.worst_quality = kInf;
     result_.worst_time_ms = 0.0;
@@ -484,10 +517,8 @@ Result<TuneResult> Search::run() {
       result_.worst_quality = std::min(result_.worst_quality, q(m));
       result_.worst_time_ms = std::max(result_.worst_time_ms, m.time_ms);
     }
-    result_.achieved_speedup = result_.worst_time_ms > 0.0 ? t_ref / result_.worst_time_ms : 0.0;
+    result_.achieved_speedup = result_.worst_time_ms > 0.0 ? t_ref_ / result_.worst_time_ms : 0.0;
   }
-  result_.check = model_check(model_pairs_);
-  return result_;
 }
 
 }  // namespace

@@ -7,6 +7,8 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <memory>
+#include <optional>
 
 #include <nlohmann/json.hpp>
 
@@ -157,8 +159,7 @@ void write_summary(const std::string& dir, const nlohmann::json& summary) {
   std::filesystem::rename(path + ".tmp", path, ec);
 }
 
-// The assembled wall of the last frame, at the script's wall_image width;
-// a wall too large to hold at full size is assembled scaled, tile by tile.
+// The assembled wall of the last frame, at the script's wall_image width.
 void write_wall_png(const WallImage& assembled, const SessionScript& script, const std::string& dir,
                     std::vector<std::string>& events) {
   if (assembled.tiles_added() == 0) return;
@@ -179,230 +180,272 @@ std::vector<std::string> not_live(const WallSession& session) {
   return ids;
 }
 
-}  // namespace
+// One batch session: the inputs checked, the daemons (--local), the
+// session, the steps, then the drain, the wall image and the summary.
+class BatchRun {
+ public:
+  BatchRun(const WallConfig& wall, SessionScript script, const RunOptions& options)
+      : wall_(wall), script_(std::move(script)), options_(options), assembled_(wall.wall_width, wall.wall_height) {}
 
-int run_session(const WallConfig& wall, const SessionScript& script_in, const RunOptions& options) {
-  StopSignals signals;
-  SessionScript script = script_in;
-  const std::string where = options.wall_path.empty() ? "wall '" + wall.name + "'" : options.wall_path;
-  if (auto s = check_transport_security(wall, options.insecure, where); !s) {
-    std::cerr << "voltune-head run: " << s.error().message << "\n";
-    return 2;
-  }
-  // Checked against the wall's data folders here, before any node is asked.
-  auto spec = volume_spec_for_wall(wall, script.volume);
-  if (!spec) {
-    std::cerr << "voltune-head run: " << spec.error().message << "\n";
-    return 2;
-  }
-  script.volume = *spec;
-  auto volume = load_volume(script.volume);
-  if (!volume) {
-    std::cerr << "voltune-head run: " << volume.error().message << "\n";
-    return 2;
-  }
-  const Box box = centred_box(volume->extent());
-  volume = Volume{};  // only its box was needed
-  if (auto s = prepare_out_dir(options.out_dir, options.overwrite); !s) {
-    std::cerr << "voltune-head run: " << s.error().message << "\n";
-    return 2;
-  }
-  auto writer = RecordWriter::open(options.out_dir + "/metrics.jsonl");
-  if (!writer) {
-    std::cerr << "voltune-head run: " << writer.error().message << "\n";
-    return 2;
-  }
-  std::unique_ptr<LocalWall> local;
-  if (options.local) {
-    LocalWallOptions lo;
-    lo.log_dir = options.out_dir + "/logs";
-    if (options.insecure) lo.extra_args.push_back("--insecure");
-    auto started = LocalWall::start(options.wall_path, wall, lo);
-    if (!started) {
-      std::cerr << "voltune-head run: " << started.error().message << "\n";
-      return 1;
-    }
-    local = std::move(started).value();
-    std::fprintf(stderr, "[voltune-head] started %zu display daemons here (logs in %s)\n", wall.nodes.size(),
-                 lo.log_dir.c_str());
+  int run() {
+    if (auto rc = prepare()) return *rc;
+    if (auto rc = open_session()) return *rc;
+    join();
+    run_steps();
+    finish();
+    const Totals t = write_summary_json();
+    print(t);
+    if (stop_signal_ != 0) return 128 + stop_signal_;
+    const bool ok = all_joined_ && !t.any_lost && !step_failed_ && t.records_missing == 0 && write_failures_ == 0 &&
+                    wall_complete_ && last_frame_ == total_frames_;
+    return ok ? 0 : 1;
   }
 
-  StepStats* current = nullptr;
-  std::vector<std::string> events;
-  std::uint64_t write_failures = 0;
-  WallImage assembled(wall.wall_width, wall.wall_height);
-  std::uint64_t image_frame = 0;
-  SessionSinks sinks;
-  sinks.record = [&](const MetricRecord& r) {
-    if (!writer->append(r)) ++write_failures;
-    if (current != nullptr) current->records.push_back(r);
+ private:
+  struct Totals {
+    std::uint64_t records_missing = 0;
+    bool any_lost = false, any_failed = false;
   };
-  sinks.tile_image = [&](const protocol::TileImage& image) {
-    if (image.kind == protocol::ImageKind::Full && image.frame_id == image_frame) {
-      if (auto s = assembled.add(wall, image); !s) events.push_back(image.node + ": " + s.error().message);
-    }
-  };
-  std::size_t events_logged = 0;
-  sinks.log = [&](const std::string& node, const std::string& event) {
-    std::fprintf(stderr, "[voltune-head] %s: %s\n", node.c_str(), event.c_str());
-    // The summary keeps the first thousand; stderr has them all.
-    if (++events_logged <= 1000) events.push_back(node + ": " + event);
-  };
-  auto opened = WallSession::open(wall, sinks, {options.insecure});
-  if (!opened) {
-    std::cerr << "voltune-head run: " << opened.error().message << "\n";
-    return 1;
-  }
-  WallSession& session = **opened;
 
-  protocol::State state;
-  state.camera = camera_at(script.camera, box);
-  state.params = script.params;
-  state.transfer_function = script.transfer_function;
-  state.volume = script.volume;
-  state.reference_params = script.reference_params;
-  session.set_state(state);
-  const bool all_joined = session.wait_for_nodes(options.join_timeout);
-  const std::vector<std::string> never_joined = not_live(session);
-  if (!all_joined) {
-    const std::string hint = never_joined_hint(never_joined, options.wall_path);
-    std::fprintf(stderr, "voltune-head run: %s\n", hint.c_str());
-    events.push_back(hint);
+  static std::optional<int> fail(const std::string& message, int rc) {
+    std::cerr << "voltune-head run: " << message << "\n";
+    return rc;
   }
 
-  std::vector<StepStats> steps;
-  steps.reserve(script.steps.size());
-  std::uint64_t total_frames = 0;
-  for (const auto& s : script.steps) total_frames += s.frames;
-  std::uint64_t frames_done = 0;
-  bool step_failed = false;
-  RenderParams params = script.params;
-  std::vector<OrbitSpec> path = {script.camera};
-  // No node at all: nothing to run (the summary says which never joined).
-  for (std::size_t i = 0; session.live_nodes() > 0 && i < script.steps.size() && !step_failed; ++i) {
-    const SessionStep& step = script.steps[i];
-    steps.push_back({step.name, step.frames, 0, {}, {}, {}, {}, {}});
-    current = &steps.back();
-    auto p = apply_params(params, step.params_override, "steps[" + std::to_string(i) + "].params");
-    if (!p) {  // load_session_script checked every step already
-      events.push_back(p.error().message);
-      step_failed = true;
-      break;
+  // Bad input is exit 2, before anything starts.
+  std::optional<int> prepare() {
+    const std::string where = options_.wall_path.empty() ? "wall '" + wall_.name + "'" : options_.wall_path;
+    if (auto s = check_transport_security(wall_, options_.insecure, where); !s) return fail(s.error().message, 2);
+    // Checked against the wall's data folders here, before any node is asked.
+    auto spec = volume_spec_for_wall(wall_, script_.volume);
+    if (!spec) return fail(spec.error().message, 2);
+    script_.volume = *spec;
+    auto volume = load_volume(script_.volume);
+    if (!volume) return fail(volume.error().message, 2);
+    box_ = centred_box(volume->extent());  // only its box is needed here
+    if (auto s = prepare_out_dir(options_.out_dir, options_.overwrite); !s) return fail(s.error().message, 2);
+    auto writer = RecordWriter::open(options_.out_dir + "/metrics.jsonl");
+    if (!writer) return fail(writer.error().message, 2);
+    writer_ = std::make_unique<RecordWriter>(std::move(writer).value());
+    for (const auto& step : script_.steps) total_frames_ += step.frames;
+    return std::nullopt;
+  }
+
+  std::optional<int> open_session() {
+    if (options_.local) {
+      LocalWallOptions lo;
+      lo.log_dir = options_.out_dir + "/logs";
+      if (options_.insecure) lo.extra_args.push_back("--insecure");
+      auto started = LocalWall::start(options_.wall_path, wall_, lo);
+      if (!started) return fail(started.error().message, 1);
+      local_ = std::move(started).value();
+      std::fprintf(stderr, "[voltune-head] started %zu display daemons here (logs in %s)\n", wall_.nodes.size(),
+                   lo.log_dir.c_str());
     }
-    params = *p;
-    if (step.camera_given) path = step.camera_path;
-    for (std::uint32_t f = 0; f < step.frames && StopSignals::caught() == 0; ++f) {
-      const double t = step.frames > 1 ? static_cast<double>(f) / (step.frames - 1) : 0.0;
-      protocol::State next = session.state();
-      next.camera = camera_at(interpolate(path, t), box);
-      next.params = params;
-      session.set_state(next);
-      if (f == 0 && step.capture_reference) session.command(protocol::CommandKind::CaptureReference);
-      const bool last = ++frames_done == total_frames;
-      if (last) image_frame = session.next_frame_id();
-      const auto want = last ? protocol::ImageRequest::Full
-                             : script.preview_width > 0 ? protocol::ImageRequest::Preview : protocol::ImageRequest::None;
-      const auto out = run_frame_unless_stopped(session, want, script.preview_width > 0 ? script.preview_width : 256);
-      if (!out) break;
-      ++current->frames_rendered;
-      current->lock_overhead_ms.push_back(out->lock_overhead_ms);
-      current->wall_time_ms.push_back(out->slowest_node_ms);
-      for (const auto& id : out->lost) current->lost.push_back(id + " (frame " + std::to_string(out->frame_id) + ")");
-      for (const auto& [id, why] : out->failed) {
-        current->failed.push_back(id + " (frame " + std::to_string(out->frame_id) + "): " + why);
-        std::fprintf(stderr, "voltune-head run: step '%s': node %s cannot render frame %llu: %s\n", step.name.c_str(),
-                     id.c_str(), static_cast<unsigned long long>(out->frame_id), why.c_str());
+    SessionSinks sinks;
+    sinks.record = [this](const MetricRecord& r) {
+      if (!writer_->append(r)) ++write_failures_;
+      if (current_ != nullptr) current_->records.push_back(r);
+    };
+    sinks.tile_image = [this](const protocol::TileImage& image) {
+      if (image.kind == protocol::ImageKind::Full && image.frame_id == image_frame_) {
+        if (auto s = assembled_.add(wall_, image); !s) events_.push_back(image.node + ": " + s.error().message);
       }
-      if (!out->failed.empty()) {
-        step_failed = true;  // the wall's picture is incomplete: the rest would measure nothing true
+    };
+    sinks.log = [this](const std::string& node, const std::string& event) {
+      std::fprintf(stderr, "[voltune-head] %s: %s\n", node.c_str(), event.c_str());
+      // The summary keeps the first thousand; stderr has them all.
+      if (++events_logged_ <= 1000) events_.push_back(node + ": " + event);
+    };
+    auto opened = WallSession::open(wall_, sinks, {options_.insecure});
+    if (!opened) return fail(opened.error().message, 1);
+    session_ = std::move(opened).value();
+    return std::nullopt;
+  }
+
+  void join() {
+    protocol::State state;
+    state.camera = camera_at(script_.camera, box_);
+    state.params = script_.params;
+    state.transfer_function = script_.transfer_function;
+    state.volume = script_.volume;
+    state.reference_params = script_.reference_params;
+    session_->set_state(state);
+    all_joined_ = session_->wait_for_nodes(options_.join_timeout);
+    never_joined_ = not_live(*session_);
+    if (!all_joined_) {
+      const std::string hint = never_joined_hint(never_joined_, options_.wall_path);
+      std::fprintf(stderr, "voltune-head run: %s\n", hint.c_str());
+      events_.push_back(hint);
+    }
+  }
+
+  void run_steps() {
+    steps_.reserve(script_.steps.size());
+    RenderParams params = script_.params;
+    std::vector<OrbitSpec> path = {script_.camera};
+    // No node at all: nothing to run (the summary says which never joined).
+    for (std::size_t i = 0; session_->live_nodes() > 0 && i < script_.steps.size() && !step_failed_; ++i) {
+      const SessionStep& step = script_.steps[i];
+      steps_.push_back({step.name, step.frames, 0, {}, {}, {}, {}, {}});
+      current_ = &steps_.back();
+      auto p = apply_params(params, step.params_override, "steps[" + std::to_string(i) + "].params");
+      if (!p) {  // load_session_script checked every step already
+        events_.push_back(p.error().message);
+        step_failed_ = true;
         break;
       }
+      params = *p;
+      if (step.camera_given) path = step.camera_path;
+      for (std::uint32_t f = 0; f < step.frames && StopSignals::caught() == 0 && !step_failed_; ++f) {
+        const double t = step.frames > 1 ? static_cast<double>(f) / (step.frames - 1) : 0.0;
+        if (!run_frame(step, f, camera_at(interpolate(path, t), box_), params)) break;
+      }
+      std::fprintf(stderr, "[voltune-head] step %zu/%zu '%s': %u of %u frames\n", i + 1, script_.steps.size(),
+                   step.name.c_str(), current_->frames_rendered, step.frames);
+      if (StopSignals::caught() != 0) break;
     }
-    std::fprintf(stderr, "[voltune-head] step %zu/%zu '%s': %u of %u frames\n", i + 1, script.steps.size(),
-                 step.name.c_str(), current->frames_rendered, step.frames);
-    if (StopSignals::caught() != 0) break;
   }
-  const int stop_signal = StopSignals::caught();
-  const std::uint64_t last_frame = session.next_frame_id() - 1;
-  const auto missing = session.drain_records(last_frame, milliseconds(stop_signal != 0 ? 2'000 : 15'000));
-  session.pump(milliseconds(200));  // the last tile images
-  current = nullptr;
-  if (options.quit_nodes || options.local) session.command(protocol::CommandKind::Quit);
 
-  const bool wall_complete = assembled.complete();
-  write_wall_png(assembled, script, options.out_dir, events);
+  // One frame of the current step; false when the run stops.
+  bool run_frame(const SessionStep& step, std::uint32_t f, const Camera& camera, const RenderParams& params) {
+    protocol::State next = session_->state();
+    next.camera = camera;
+    next.params = params;
+    session_->set_state(next);
+    if (f == 0 && step.capture_reference) session_->command(protocol::CommandKind::CaptureReference);
+    const bool last = ++frames_done_ == total_frames_;
+    if (last) image_frame_ = session_->next_frame_id();
+    const std::uint32_t preview = script_.preview_width;
+    const auto want = last ? protocol::ImageRequest::Full
+                           : preview > 0 ? protocol::ImageRequest::Preview : protocol::ImageRequest::None;
+    const auto out = run_frame_unless_stopped(*session_, want, preview > 0 ? preview : 256);
+    if (!out) return false;
+    ++current_->frames_rendered;
+    current_->lock_overhead_ms.push_back(out->lock_overhead_ms);
+    current_->wall_time_ms.push_back(out->slowest_node_ms);
+    for (const auto& id : out->lost) current_->lost.push_back(id + " (frame " + std::to_string(out->frame_id) + ")");
+    for (const auto& [id, why] : out->failed) {
+      current_->failed.push_back(id + " (frame " + std::to_string(out->frame_id) + "): " + why);
+      std::fprintf(stderr, "voltune-head run: step '%s': node %s cannot render frame %llu: %s\n", step.name.c_str(),
+                   id.c_str(), static_cast<unsigned long long>(out->frame_id), why.c_str());
+    }
+    // A node that cannot render leaves the wall's picture incomplete: the
+    // rest of the script would measure nothing true.
+    if (!out->failed.empty()) step_failed_ = true;
+    return !step_failed_;
+  }
 
-  // Summary.
-  nlohmann::json summary;
-  summary["wall"] = wall.name;
-  summary["session"] = session.session_id();
-  summary["volume"] = script.volume;
-  summary["frames"] = last_frame;
-  summary["frames_in_script"] = total_frames;
-  summary["interrupted"] = stop_signal != 0 ? nlohmann::json(stop_signal == SIGINT ? "SIGINT" : "SIGTERM") : nullptr;
-  summary["all_nodes_joined"] = all_joined;
-  summary["never_joined"] = never_joined;
-  const std::uint64_t records_missing = missing.size() + session.records_expired();
-  summary["records_missing"] = records_missing;
-  summary["record_write_failures"] = write_failures;
-  summary["wall_image_complete"] = wall_complete;
-  std::vector<double> all_overhead;
-  bool any_lost = false, any_failed = false;
-  for (const auto& st : steps) {
-    all_overhead.insert(all_overhead.end(), st.lock_overhead_ms.begin(), st.lock_overhead_ms.end());
-    any_lost = any_lost || !st.lost.empty();
-    any_failed = any_failed || !st.failed.empty();
-    summary["steps"].push_back({{"name", st.name},
-                                {"frames", st.frames},
-                                {"frames_rendered", st.frames_rendered},
-                                {"wall_time_ms_median", median(st.wall_time_ms)},
-                                {"lock_overhead_ms_median", median(st.lock_overhead_ms)},
-                                {"lock_overhead_ms_p99", percentile(st.lock_overhead_ms, 99.0)},
-                                {"records", st.records.size()},
-                                {"quality", quality_json(st.records)},
-                                {"lost", st.lost},
-                                {"failed", st.failed}});
+  void finish() {
+    stop_signal_ = StopSignals::caught();
+    last_frame_ = session_->next_frame_id() - 1;
+    missing_ = session_->drain_records(last_frame_, milliseconds(stop_signal_ != 0 ? 2'000 : 15'000));
+    session_->pump(milliseconds(200));  // the last tile images
+    current_ = nullptr;
+    if (options_.quit_nodes || options_.local) session_->command(protocol::CommandKind::Quit);
+    wall_complete_ = assembled_.complete();
+    write_wall_png(assembled_, script_, options_.out_dir, events_);
   }
-  summary["lock_overhead_ms"] = {{"median", median(all_overhead)}, {"p99", percentile(all_overhead, 99.0)}};
-  for (const auto& n : session.nodes()) {
-    summary["nodes"].push_back({{"id", n.id},
-                                {"live", n.live},
-                                {"device", n.device},
-                                {"times_lost", n.times_lost},
-                                {"rejoined", n.rejoined},
-                                {"last_frame_done", n.last_frame_done},
-                                {"frames_failed", n.frames_failed},
-                                {"last_error", n.last_error},
-                                {"rejected", n.rejected.to_json()}});
-    any_lost = any_lost || n.times_lost > 0;
-  }
-  summary["unattributed_rejections"] = session.unattributed_rejections().to_json();
-  summary["events"] = events;
-  write_summary(options.out_dir, summary);
 
-  std::printf("voltune-head: %s, %llu frames on %zu nodes -> %s/{metrics.jsonl,wall.png,summary.json}\n",
-              wall.name.c_str(), static_cast<unsigned long long>(last_frame), wall.nodes.size(),
-              options.out_dir.c_str());
-  std::printf("| step | frames | wall time_ms (median) | lock overhead ms (median / p99) | lost | failed |\n"
-              "|---|---|---|---|---|---|\n");
-  for (const auto& st : steps) {
-    std::printf("| %s | %u | %.2f | %.2f / %.2f | %zu | %zu |\n", st.name.c_str(), st.frames_rendered,
-                median(st.wall_time_ms), median(st.lock_overhead_ms), percentile(st.lock_overhead_ms, 99.0),
-                st.lost.size(), st.failed.size());
+  Totals write_summary_json() {
+    Totals t;
+    nlohmann::json summary;
+    summary["wall"] = wall_.name;
+    summary["session"] = session_->session_id();
+    summary["volume"] = script_.volume;
+    summary["frames"] = last_frame_;
+    summary["frames_in_script"] = total_frames_;
+    summary["interrupted"] =
+        stop_signal_ != 0 ? nlohmann::json(stop_signal_ == SIGINT ? "SIGINT" : "SIGTERM") : nlohmann::json(nullptr);
+    summary["all_nodes_joined"] = all_joined_;
+    summary["never_joined"] = never_joined_;
+    t.records_missing = missing_.size() + session_->records_expired();
+    summary["records_missing"] = t.records_missing;
+    summary["record_write_failures"] = write_failures_;
+    summary["wall_image_complete"] = wall_complete_;
+    std::vector<double> all_overhead;
+    for (const auto& st : steps_) {
+      all_overhead.insert(all_overhead.end(), st.lock_overhead_ms.begin(), st.lock_overhead_ms.end());
+      t.any_lost = t.any_lost || !st.lost.empty();
+      t.any_failed = t.any_failed || !st.failed.empty();
+      summary["steps"].push_back({{"name", st.name},
+                                  {"frames", st.frames},
+                                  {"frames_rendered", st.frames_rendered},
+                                  {"wall_time_ms_median", median(st.wall_time_ms)},
+                                  {"lock_overhead_ms_median", median(st.lock_overhead_ms)},
+                                  {"lock_overhead_ms_p99", percentile(st.lock_overhead_ms, 99.0)},
+                                  {"records", st.records.size()},
+                                  {"quality", quality_json(st.records)},
+                                  {"lost", st.lost},
+                                  {"failed", st.failed}});
+    }
+    summary["lock_overhead_ms"] = {{"median", median(all_overhead)}, {"p99", percentile(all_overhead, 99.0)}};
+    for (const auto& n : session_->nodes()) {
+      summary["nodes"].push_back({{"id", n.id},
+                                  {"live", n.live},
+                                  {"device", n.device},
+                                  {"times_lost", n.times_lost},
+                                  {"rejoined", n.rejoined},
+                                  {"last_frame_done", n.last_frame_done},
+                                  {"frames_failed", n.frames_failed},
+                                  {"last_error", n.last_error},
+                                  {"rejected", n.rejected.to_json()}});
+      t.any_lost = t.any_lost || n.times_lost > 0;
+    }
+    summary["unattributed_rejections"] = session_->unattributed_rejections().to_json();
+    summary["events"] = events_;
+    write_summary(options_.out_dir, summary);
+    return t;
   }
-  std::string nj;
-  for (const auto& id : never_joined) nj += (nj.empty() ? "" : ", ") + id;
-  std::printf("records missing: %llu; nodes lost: %s; never joined: %s; frames failed: %s\n",
-              static_cast<unsigned long long>(records_missing), any_lost ? "yes" : "no",
-              nj.empty() ? "none" : nj.c_str(), any_failed ? "yes" : "no");
-  if (stop_signal != 0) {
-    std::printf("stopped by %s after %llu of %llu frames\n", stop_signal == SIGINT ? "SIGINT" : "SIGTERM",
-                static_cast<unsigned long long>(last_frame), static_cast<unsigned long long>(total_frames));
-    return 128 + stop_signal;
+
+  void print(const Totals& t) const {
+    std::printf("voltune-head: %s, %llu frames on %zu nodes -> %s/{metrics.jsonl,wall.png,summary.json}\n",
+                wall_.name.c_str(), static_cast<unsigned long long>(last_frame_), wall_.nodes.size(),
+                options_.out_dir.c_str());
+    std::printf("| step | frames | wall time_ms (median) | lock overhead ms (median / p99) | lost | failed |\n"
+                "|---|---|---|---|---|---|\n");
+    for (const auto& st : steps_) {
+      std::printf("| %s | %u | %.2f | %.2f / %.2f | %zu | %zu |\n", st.name.c_str(), st.frames_rendered,
+                  median(st.wall_time_ms), median(st.lock_overhead_ms), percentile(st.lock_overhead_ms, 99.0),
+                  st.lost.size(), st.failed.size());
+    }
+    std::string nj;
+    for (const auto& id : never_joined_) nj += (nj.empty() ? "" : ", ") + id;
+    std::printf("records missing: %llu; nodes lost: %s; never joined: %s; frames failed: %s\n",
+                static_cast<unsigned long long>(t.records_missing), t.any_lost ? "yes" : "no",
+                nj.empty() ? "none" : nj.c_str(), t.any_failed ? "yes" : "no");
+    if (stop_signal_ != 0) {
+      std::printf("stopped by %s after %llu of %llu frames\n", stop_signal_ == SIGINT ? "SIGINT" : "SIGTERM",
+                  static_cast<unsigned long long>(last_frame_), static_cast<unsigned long long>(total_frames_));
+    }
   }
-  const bool ok = all_joined && !any_lost && !step_failed && records_missing == 0 && write_failures == 0 &&
-                  wall_complete && last_frame == total_frames;
-  return ok ? 0 : 1;
+
+  const WallConfig& wall_;
+  SessionScript script_;
+  const RunOptions& options_;
+  Box box_;
+  std::unique_ptr<RecordWriter> writer_;
+  std::unique_ptr<LocalWall> local_;
+  std::unique_ptr<WallSession> session_;
+  WallImage assembled_;
+  std::uint64_t image_frame_ = 0;  // the frame whose full tiles make wall.png
+  std::vector<StepStats> steps_;
+  StepStats* current_ = nullptr;   // the step records go to
+  std::vector<std::string> events_;
+  std::size_t events_logged_ = 0;
+  std::uint64_t write_failures_ = 0;
+  std::uint64_t total_frames_ = 0, frames_done_ = 0, last_frame_ = 0;
+  bool all_joined_ = false, step_failed_ = false, wall_complete_ = false;
+  std::vector<std::string> never_joined_;
+  std::vector<std::pair<std::string, std::uint64_t>> missing_;
+  int stop_signal_ = 0;
+};
+
+}  // namespace
+
+int run_session(const WallConfig& wall, const SessionScript& script, const RunOptions& options) {
+  StopSignals signals;
+  return BatchRun(wall, script, options).run();
 }
 
 }  // namespace voltune
