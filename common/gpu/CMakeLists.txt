@@ -13,7 +13,8 @@ add_library(voltune_gpu STATIC
   commands.cpp
   compute_program.cpp
   timestamps.cpp
-  swapchain.cpp)
+  swapchain.cpp
+  render_pass.cpp)
 target_link_libraries(voltune_gpu PUBLIC voltune_common Vulkan::Vulkan PRIVATE voltune_warnings)
 
 # voltune_gpu_window: the GLFW window and the presenter (a buffer shown in

@@ -58,14 +58,19 @@ VkCommandBuffer CommandContext::begin() {
   return cmd_;
 }
 
-void CommandContext::submit_and_wait(VkSemaphore wait, VkPipelineStageFlags wait_stage, VkSemaphore signal) {
+void CommandContext::submit_and_wait(VkSemaphore wait_on, VkPipelineStageFlags wait_stage, VkSemaphore signal) {
+  submit(wait_on, wait_stage, signal);
+  wait();
+}
+
+void CommandContext::submit(VkSemaphore wait_on, VkPipelineStageFlags wait_stage, VkSemaphore signal) {
   vk_check(vkEndCommandBuffer(cmd_), "vkEndCommandBuffer");
   VkSubmitInfo si{VK_STRUCTURE_TYPE_SUBMIT_INFO};
   si.commandBufferCount = 1;
   si.pCommandBuffers = &cmd_;
-  if (wait != VK_NULL_HANDLE) {
+  if (wait_on != VK_NULL_HANDLE) {
     si.waitSemaphoreCount = 1;
-    si.pWaitSemaphores = &wait;
+    si.pWaitSemaphores = &wait_on;
     si.pWaitDstStageMask = &wait_stage;
   }
   if (signal != VK_NULL_HANDLE) {
@@ -75,6 +80,10 @@ void CommandContext::submit_and_wait(VkSemaphore wait, VkPipelineStageFlags wait
   VkFence fence = fence_.get();
   vk_check(vkResetFences(device_, 1, &fence), "vkResetFences");
   vk_check(vkQueueSubmit(queue_, 1, &si, fence), "vkQueueSubmit");
+}
+
+void CommandContext::wait() {
+  VkFence fence = fence_.get();
   vk_check(vkWaitForFences(device_, 1, &fence, VK_TRUE, UINT64_MAX), "vkWaitForFences");
 }
 
@@ -82,6 +91,29 @@ void submit_and_wait(const Device& device, const std::function<void(VkCommandBuf
   CommandContext ctx(device, "voltune.one_shot");
   record(ctx.begin());
   ctx.submit_and_wait();
+}
+
+Semaphore create_semaphore(const Device& device, const std::string& name) {
+  VkSemaphoreCreateInfo ci{VK_STRUCTURE_TYPE_SEMAPHORE_CREATE_INFO};
+  VkSemaphore s = VK_NULL_HANDLE;
+  vk_check(vkCreateSemaphore(device.get(), &ci, nullptr, &s), "vkCreateSemaphore");
+  device.set_name(VK_OBJECT_TYPE_SEMAPHORE, s, name);
+  return Semaphore(device.get(), s);
+}
+
+void image_barrier(VkCommandBuffer cmd, VkImage image, VkImageLayout from, VkImageLayout to,
+                   VkPipelineStageFlags src_stage, VkAccessFlags src_access, VkPipelineStageFlags dst_stage,
+                   VkAccessFlags dst_access) {
+  VkImageMemoryBarrier b{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER};
+  b.srcAccessMask = src_access;
+  b.dstAccessMask = dst_access;
+  b.oldLayout = from;
+  b.newLayout = to;
+  b.srcQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+  b.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+  b.image = image;
+  b.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
+  vkCmdPipelineBarrier(cmd, src_stage, dst_stage, 0, 0, nullptr, 0, nullptr, 1, &b);
 }
 
 void memory_barrier(VkCommandBuffer cmd, VkPipelineStageFlags src_stage, VkAccessFlags src_access,
@@ -98,27 +130,15 @@ void upload_image(const Device& device, const Image& image, std::span<const std:
   std::memcpy(staging.mapped(), texels.data(), texels.size());
   staging.flush();
   submit_and_wait(device, [&](VkCommandBuffer cmd) {
-    VkImageMemoryBarrier to_dst{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER};
-    to_dst.srcAccessMask = 0;
-    to_dst.dstAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
-    to_dst.oldLayout = VK_IMAGE_LAYOUT_UNDEFINED;
-    to_dst.newLayout = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL;
-    to_dst.srcQueueFamilyIndex = to_dst.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-    to_dst.image = image.get();
-    to_dst.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
-    vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT, 0,
-                         0, nullptr, 0, nullptr, 1, &to_dst);
+    image_barrier(cmd, image.get(), VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
+                  VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, 0, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT);
     VkBufferImageCopy region{};
     region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
     region.imageExtent = image.extent();
     vkCmdCopyBufferToImage(cmd, staging.get(), image.get(), VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &region);
-    VkImageMemoryBarrier to_read = to_dst;
-    to_read.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
-    to_read.dstAccessMask = VK_ACCESS_SHADER_READ_BIT;
-    to_read.oldLayout = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL;
-    to_read.newLayout = VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL;
-    vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, 0,
-                         0, nullptr, 0, nullptr, 1, &to_read);
+    image_barrier(cmd, image.get(), VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL,
+                  VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
+                  VK_ACCESS_SHADER_READ_BIT);
   });
 }
 

@@ -18,8 +18,8 @@ namespace voltune {
 class Presenter {
  public:
   // Takes ownership of `surface` (created by `window` on `device`'s
-  // instance; `device` must have been created for it). Destroy the presenter
-  // before the instance.
+  // instance; `device` must have been created for it) and destroys it with
+  // itself. Destroy the presenter before the instance.
   Presenter(vk::Device& device, Window& window, VkSurfaceKHR surface, bool vsync = false);
   ~Presenter();
   Presenter(const Presenter&) = delete;
@@ -35,7 +35,7 @@ class Presenter {
 
   vk::Device& device_;
   Window& window_;
-  VkSurfaceKHR surface_;
+  vk::Surface surface_;  // before the swapchain: it goes after it
   bool vsync_;
   vk::Swapchain swapchain_;
   vk::CommandContext commands_;

@@ -33,7 +33,8 @@ class Window {
 
   // Instance extensions GLFW needs for surfaces (call after create()).
   static std::vector<const char*> required_instance_extensions();
-  // Creates the surface on `instance`; the caller destroys it before the instance.
+  // Creates the surface on `instance`; the caller owns it (a vk::Surface, or
+  // the Presenter) and destroys it before the instance.
   VkSurfaceKHR create_surface(VkInstance instance) const;
 
   GLFWwindow* handle() const { return window_; }

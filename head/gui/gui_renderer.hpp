@@ -1,6 +1,7 @@
 #pragma once
-// The GUI's Vulkan side: instance (validation optional), window surface,
-// device, swapchain, one render pass in which Dear ImGui draws, the wall
+// The GUI's Vulkan side, on the shared core (common/gpu): instance
+// (validation optional), window surface, device, swapchain, one render pass
+// in which Dear ImGui draws, the wall
 // preview (uploaded when it changed, blitted behind the UI: ImGui 1.86's
 // Vulkan backend binds only its font texture, so the picture is not an
 // ImGui texture but part of the frame under the widgets) and read-back of a
@@ -18,12 +19,14 @@
 
 #include "common/image.hpp"
 #include "common/result.hpp"
-#include "common/gpu/window.hpp"
 #include "common/gpu/buffer.hpp"
+#include "common/gpu/commands.hpp"
 #include "common/gpu/device.hpp"
 #include "common/gpu/handle.hpp"
 #include "common/gpu/image.hpp"
 #include "common/gpu/instance.hpp"
+#include "common/gpu/swapchain.hpp"
+#include "common/gpu/window.hpp"
 
 struct ImDrawList;
 
@@ -84,42 +87,37 @@ class GuiRenderer {
   std::string last_validation_message() const { return instance_.last_validation_message(); }
   bool validation_enabled() const { return instance_.validation_enabled(); }
   const std::string& device_name() const { return device_.info().name; }
-  VkExtent2D extent() const { return extent_; }
-  VkPresentModeKHR present_mode() const { return present_mode_; }
+  VkExtent2D extent() const { return swapchain_.extent(); }
+  VkPresentModeKHR present_mode() const { return swapchain_.present_mode(); }
 
  private:
   GuiRenderer(Window& window) : window_(window) {}
   void create_swapchain();
-  void destroy_swapchain_views();
   void recreate_swapchain();
-  void build_views();
+  void build_framebuffers();
   void ensure_preview_image(std::uint32_t width, std::uint32_t height);
   void record_preview(VkCommandBuffer cmd, VkImage target);
   void blit_part(VkCommandBuffer cmd, VkImage source, ScreenRect part, VkImage target) const;
   void record_layer(VkCommandBuffer cmd, VkImage target);
   void destroy_layer();
 
+  // Owners only, declared in creation order: they are destroyed in reverse
+  // (device-level objects, the device, the surface, the instance).
   Window& window_;
   bool vsync_ = true;
   vk::Instance instance_;
-  VkSurfaceKHR surface_ = VK_NULL_HANDLE;
+  vk::Surface surface_;
   vk::Device device_;
-  VkSwapchainKHR swapchain_ = VK_NULL_HANDLE;
-  VkFormat format_ = VK_FORMAT_UNDEFINED;
+  vk::Swapchain swapchain_;  // its images' views are its own
   VkFormat preview_format_ = VK_FORMAT_R8G8B8A8_UNORM;
-  VkPresentModeKHR present_mode_ = VK_PRESENT_MODE_FIFO_KHR;
-  VkExtent2D extent_{0, 0};
-  std::vector<VkImage> images_;
-  std::vector<VkImageView> views_;
-  std::vector<VkFramebuffer> framebuffers_;
-  std::vector<vk::Semaphore> rendered_;  // one per swapchain image
   bool capture_supported_ = false;
   bool blit_supported_ = false;
   bool needs_recreate_ = false;
-  VkRenderPass render_pass_ = VK_NULL_HANDLE;
+  vk::RenderPass render_pass_;
+  std::vector<vk::Framebuffer> framebuffers_;  // one per swapchain image
+  std::vector<vk::Semaphore> rendered_;        // one per swapchain image
   vk::DescriptorPool imgui_pool_;
-  VkCommandBuffer cmd_ = VK_NULL_HANDLE;
-  vk::Fence fence_;
+  vk::CommandContext commands_;
   vk::Semaphore acquired_;
 
   vk::Image preview_, preview_dimmed_;
@@ -137,7 +135,7 @@ class GuiRenderer {
   std::uint64_t layer_key_ = 0;
   ScreenRect layer_rect_;
   vk::Image layer_image_;
-  VkFramebuffer layer_framebuffer_ = VK_NULL_HANDLE;
+  vk::Framebuffer layer_framebuffer_;
   VkImageLayout layer_layout_ = VK_IMAGE_LAYOUT_UNDEFINED;
   std::uint64_t layer_drawn_key_ = 0;  // what the picture shows now (0: nothing)
   std::uint64_t layer_renders_ = 0;
