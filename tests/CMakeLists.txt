@@ -128,3 +128,41 @@ set_tests_properties(probe.loaders PROPERTIES TIMEOUT 120 LABELS probe ENVIRONME
 add_test(NAME wall.run-cli COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/wall/run_cli_test.sh"
          $<TARGET_FILE:voltune-head> $<TARGET_FILE:voltune-display>)
 set_tests_properties(wall.run-cli PROPERTIES TIMEOUT 300 LABELS wall)
+
+# The parts' include rules (docs/architecture.md, "The shared GPU core"):
+# head/ and display/ never include each other, the pure common part includes
+# no Vulkan, GLFW or ZeroMQ header, common/gpu and common/net stay apart; and
+# head/ calls no raw vkDestroy* (the owners of common/gpu do). A second run plants one bad include per rule in a temporary tree and
+# expects each reported; a third checks the head's link closure and the
+# built head's symbols: no ray caster.
+add_test(NAME arch.includes COMMAND /usr/bin/python3 "${CMAKE_CURRENT_SOURCE_DIR}/arch/check_includes.py"
+         "${PROJECT_SOURCE_DIR}")
+add_test(NAME arch.includes-self-test COMMAND /usr/bin/python3 "${CMAKE_CURRENT_SOURCE_DIR}/arch/check_includes.py"
+         --self-test)
+# voltune-head's link closure (every target it links, all the way down), for
+# arch.head-binary to check that no library of display/ is among them.
+function(voltune_link_closure target out)
+  set(seen "")
+  set(todo ${target})
+  while(todo)
+    list(POP_FRONT todo t)
+    string(REGEX REPLACE "^\\$<LINK_ONLY:(.*)>$" "\\1" t "${t}")
+    if(NOT TARGET "${t}" OR t IN_LIST seen)
+      continue()
+    endif()
+    list(APPEND seen "${t}")
+    foreach(property LINK_LIBRARIES INTERFACE_LINK_LIBRARIES)
+      get_target_property(libs "${t}" ${property})
+      if(libs)
+        list(APPEND todo ${libs})
+      endif()
+    endforeach()
+  endwhile()
+  list(REMOVE_ITEM seen ${target})
+  set(${out} "${seen}" PARENT_SCOPE)
+endfunction()
+voltune_link_closure(voltune-head voltune_head_links)
+list(JOIN voltune_head_links "," voltune_head_links)
+add_test(NAME arch.head-binary COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/arch/check_head_binary.sh"
+         $<TARGET_FILE:voltune-head> $<TARGET_FILE:voltune_display> "${voltune_head_links}")
+set_tests_properties(arch.includes arch.includes-self-test arch.head-binary PROPERTIES TIMEOUT 30 LABELS arch)
