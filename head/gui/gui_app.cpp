@@ -134,6 +134,18 @@ class GuiApp {
   std::string next_export(const char* stem, const char* ext);
   Status export_csv(const std::string& path);
   void print_summary(const nlohmann::json& stats) const;
+  // The window's parts this frame.
+  struct FrameLayout {
+    float scale = 1.0f, side = 0.0f;  // framebuffer pixels per point; the side panel's width
+    ScreenRect area, preview;
+  };
+  std::optional<int> frame(Window& window, GuiRenderer& renderer);
+  void upload_preview(GuiRenderer& renderer, const ScreenRect& preview);
+  bool screenshot_due();
+  int write_captures(const ImageRGBA8& frame_image, bool take_screenshot, const FrameLayout& layout);
+  void update_figures(Clock::time_point frame_start);
+  std::optional<int> out_of_time() const;
+  nlohmann::json final_stats(const GuiRenderer& renderer) const;
 
   const GuiOptions& o_;
   const WallConfig& wall_;
@@ -169,6 +181,17 @@ class GuiApp {
   Samples all_, full_plot_;
   std::uint64_t exports_ = 0;
   bool layered_ = false;  // the plot's lines as a renderer layer
+
+  // The loop's own state.
+  struct Loop {
+    Clock::time_point started{}, last_frame{};
+    std::optional<Clock::time_point> finish_since;  // --frames: when the last counted frame was done
+    std::optional<std::uint64_t> finish_frame;
+    bool all_joined_once = false;
+    std::uint64_t gui_frames = 0;
+    double cpu_ms_at_start = 0.0;
+    std::size_t full_lines = 0;  // lines of a full plot (nodes x history)
+  } loop_;
 };
 
 std::string GuiApp::next_export(const char* stem, const char* ext) {
@@ -433,6 +456,223 @@ void GuiApp::print_summary(const nlohmann::json& stats) const {
   }
 }
 
+namespace {
+double process_cpu_ms() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return static_cast<double>(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) * 1000.0 +
+         static_cast<double>(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec) / 1000.0;
+}
+}  // namespace
+
+void GuiApp::upload_preview(GuiRenderer& renderer, const ScreenRect& preview) {
+  // A new picture goes to the GPU once a wall frame's tiles are all in (or
+  // 1 s after the first of them), not once per tile.
+  bool upload = false;
+  if (link_->preview().changed) {
+    if (!preview_dirty_since_) preview_dirty_since_ = Clock::now();
+    std::uint64_t newest = 0, oldest_live = ~std::uint64_t{0};
+    for (std::size_t i = 0; i < wall_.nodes.size(); ++i) {
+      newest = std::max(newest, link_->preview().node_frames[i]);
+      if (link_->nodes()[i].live) oldest_live = std::min(oldest_live, link_->preview().node_frames[i]);
+    }
+    const bool frame_complete = oldest_live >= newest && link_->plot_frame() >= newest;
+    if (frame_complete || ms_between(*preview_dirty_since_, Clock::now()) > 1000.0) {
+      upload = link_->take_preview(preview_image_);
+      preview_dirty_since_.reset();
+    }
+  } else if (preview_image_.width == 0) {
+    upload = link_->take_preview(preview_image_);
+  }
+  renderer.set_preview(preview_image_, upload, preview, plot_visible_ ? plot_window_rect_ : ScreenRect{},
+                       view_.plot_alpha);
+  renderer.set_layer(plot_visible_ && layered_ ? pcp_view_.line_layer() : nullptr, pcp_view_.line_layer_key(),
+                     plot_rect_);
+}
+
+bool GuiApp::screenshot_due() {
+  // --frames: after the last full wall frame, wait for its tiles, then take the screenshot.
+  if (o_.frames > 0 && !loop_.finish_frame && link_->stats().full_frames >= o_.frames) {
+    loop_.finish_frame = link_->stats().last_frame_id;
+    loop_.finish_since = Clock::now();
+  }
+  if (!loop_.finish_frame) return false;
+  bool tiles_in = true;
+  for (std::size_t i = 0; i < wall_.nodes.size(); ++i) {
+    tiles_in = tiles_in && link_->preview().node_frames[i] >= *loop_.finish_frame && !link_->preview().changed;
+  }
+  const double since = ms_between(*loop_.finish_since, Clock::now());
+  return (tiles_in && since > 150.0) || since > 3000.0;
+}
+
+int GuiApp::write_captures(const ImageRGBA8& frame_image, bool take_screenshot, const FrameLayout& layout) {
+  int rc = 0;
+  if (pending_plot_export_) {
+    if (!plot_visible_) {
+      status_ = "plot export: the plot is hidden";
+    } else if (auto s = write_png(*pending_plot_export_, crop(frame_image, plot_window_rect_, layout.scale)); !s) {
+      status_ = s.error().message;
+    } else {
+      status_ = "wrote the plot to " + *pending_plot_export_;
+    }
+    pending_plot_export_.reset();
+  }
+  if (pending_window_export_) {
+    auto s = write_png(*pending_window_export_, frame_image);
+    status_ = s ? "wrote the window to " + *pending_window_export_ : s.error().message;
+    pending_window_export_.reset();
+  }
+  if (!take_screenshot || o_.screenshot.empty()) return rc;
+  if (auto s = write_png(o_.screenshot, frame_image); !s) {
+    std::cerr << "voltune-head gui: " << s.error().message << "\n";
+    rc = 1;
+  } else {
+    std::printf("voltune-head gui: wrote %s (%ux%u)\n", o_.screenshot.c_str(), frame_image.width, frame_image.height);
+  }
+  // Where everything was, for tests/gui/check_screenshot.py.
+  nlohmann::json j;
+  j["window"] = {frame_image.width, frame_image.height};
+  j["preview"] = rect_json(layout.preview, layout.scale);
+  j["plot"] = plot_visible_ ? rect_json(plot_rect_, layout.scale) : nlohmann::json(nullptr);
+  j["plot_window"] = plot_visible_ ? rect_json(plot_window_rect_, layout.scale) : nlohmann::json(nullptr);
+  j["side_panel"] = rect_json({layout.area.w, 0.0f, layout.side, layout.area.h}, layout.scale);
+  for (std::size_t i = 0; i < wall_.nodes.size(); ++i) {
+    const auto c = pcp::node_colour(i);
+    j["node_colours"].push_back({std::lround(c.r * 255.0f), std::lround(c.g * 255.0f), std::lround(c.b * 255.0f)});
+  }
+  j["lines"] = model_.lines().size();
+  j["visible_axes"] = model_.visible_axes().size();
+  std::ofstream(o_.screenshot + ".json") << j.dump(2) << "\n";
+  return rc;
+}
+
+void GuiApp::update_figures(Clock::time_point frame_start) {
+  const auto now = Clock::now();
+  work_ms_ = ms_between(frame_start, now);
+  const double interval = ms_between(loop_.last_frame, frame_start);
+  loop_.last_frame = frame_start;
+  head_ms_ = records_ms_ + plot_ms_;
+  // Frames per second over the last second.
+  frame_starts_.push_back(frame_start);
+  while (frame_starts_.size() > 2 && frame_start - frame_starts_.front() > std::chrono::seconds(1)) {
+    frame_starts_.pop_front();
+  }
+  if (frame_starts_.size() >= 2) {
+    fps_ = static_cast<double>(frame_starts_.size() - 1) /
+           std::max(1e-9, ms_between(frame_starts_.front(), frame_starts_.back()) / 1000.0);
+  }
+  head_history_.push_back(static_cast<float>(head_ms_));
+  while (head_history_.size() > kSparkline) head_history_.pop_front();
+  bool all_live = true;
+  for (const auto& n : link_->nodes()) all_live = all_live && n.live;
+  loop_.all_joined_once = loop_.all_joined_once || all_live;
+  if (loop_.gui_frames > 1 && interval > 0.0) {  // the first frame has no interval
+    const std::vector<std::pair<const char*, double>> sample = {
+        {"frame_interval_ms", interval}, {"frame_work_ms", work_ms_},   {"render_ms", render_ms_},
+        {"head_ms", head_ms_},           {"records_ms", records_ms_},   {"plot_ms", plot_ms_},
+        {"wall_thread_cpu_ms", wall_cpu_ms_}, {"wall_thread_tiles_ms", tiles_ms_}};
+    all_.add(sample);
+    if (model_.aggregation() == pcp::Aggregation::PerNode && model_.lines().size() >= loop_.full_lines &&
+        model_.visible_axes().size() >= 12) {
+      full_plot_.add(sample);
+    }
+  }
+}
+
+std::optional<int> GuiApp::out_of_time() const {
+  if (o_.frames == 0) return std::nullopt;
+  const double elapsed_s = ms_between(loop_.started, Clock::now()) / 1000.0;
+  if (!loop_.all_joined_once && elapsed_s > o_.join_timeout_s) {
+    std::cerr << "voltune-head gui: not every node joined within " << o_.join_timeout_s << " s\n";
+    return 1;
+  }
+  if (elapsed_s > o_.timeout_s) {
+    std::cerr << "voltune-head gui: " << link_->stats().full_frames << " of " << o_.frames
+              << " wall frames within the timeout of " << o_.timeout_s << " s\n";
+    return 1;
+  }
+  return std::nullopt;
+}
+
+nlohmann::json GuiApp::final_stats(const GuiRenderer& renderer) const {
+  nlohmann::json stats;
+  // CPU time of this process (its llvmpipe threads included) per GUI frame:
+  // a cost figure that other load on the machine disturbs less than wall time.
+  stats["cpu_ms_per_gui_frame"] =
+      loop_.gui_frames > 0 ? (process_cpu_ms() - loop_.cpu_ms_at_start) / static_cast<double>(loop_.gui_frames) : 0.0;
+  stats["all_frames"] = all_.to_json();
+  stats["full_plot_frames"] = full_plot_.to_json();
+  stats["full_plot"] = {{"nodes", wall_.nodes.size()}, {"frames_per_node", model_.history_frames()},
+                        {"lines", loop_.full_lines}, {"axes_at_least", 12}};
+  stats["wall"] = {{"frames_done", link_->stats().frames_done}, {"full_frames", link_->stats().full_frames},
+                   {"state_broadcasts", link_->stats().state_broadcasts},
+                   {"input_events", link_->stats().input_events}, {"wall_ms_last", link_->stats().wall_ms}};
+  stats["device"] = renderer.device_name();
+  stats["window"] = {renderer.extent().width, renderer.extent().height};
+  stats["validation_messages"] = renderer.validation_messages();
+  stats["imgui_triangles_last_frame"] = ImGui::GetIO().MetricsRenderIndices / 3;
+  stats["plot_layer"] = {{"used", layered_}, {"rebuilds", pcp_view_.layer_rebuilds()},
+                         {"renders", renderer.layer_renders()}, {"gui_frames", loop_.gui_frames}};
+  return stats;
+}
+
+// One GUI frame: input, the wall link, the panels, the picture, captures.
+// Returns an exit code once the loop should end.
+std::optional<int> GuiApp::frame(Window& window, GuiRenderer& renderer) {
+  const auto frame_start = Clock::now();
+  ++loop_.gui_frames;
+  window.poll_events();
+  renderer.begin_frame(o_.frames > 0);  // --frames: a script drives, not the pointer
+  const ImGuiIO& io = ImGui::GetIO();
+  FrameLayout layout;
+  layout.scale = io.DisplayFramebufferScale.x > 0.0f ? io.DisplayFramebufferScale.x : 1.0f;
+  layout.side = std::clamp(io.DisplaySize.x * 0.3f, 300.0f, 440.0f);
+  layout.area = {0.0f, 0.0f, std::max(1.0f, io.DisplaySize.x - layout.side), io.DisplaySize.y};
+  layout.preview = fit_preview(wall_, layout.area);
+  const auto preview_width = static_cast<std::uint32_t>(std::max(1l, std::lround(layout.preview.w * layout.scale)));
+
+  camera_input(layout.preview);
+  if (control_.changed()) link_->set_camera(camera_of(control_.pose(), box_), control_.take_changes());
+  // After the last counted frame (--frames) the wall stops, so the screenshot shows those frames.
+  link_->set_paused(view_.pause_wall || loop_.finish_frame.has_value());
+  for (const std::uint64_t requested : link_->update(preview_width)) frame_poses_[requested] = control_.pose();
+  while (frame_poses_.size() > 4096) frame_poses_.erase(frame_poses_.begin());
+  records_ms_ = link_->timings().update_ms;
+  tiles_ms_ = link_->timings().wall_thread_tiles_ms;
+  wall_cpu_ms_ = link_->timings().wall_thread_cpu_ms;
+  apply_script();
+
+  plot_ms_ = 0.0;
+  plot_window(layout.area, layout.preview);
+  draw_preview_overlays(ImGui::GetBackgroundDrawList(), layout.preview, *link_, view_,
+                        plot_visible_ ? plot_window_rect_ : ScreenRect{});
+  side_panel(layout.area, layout.side);
+  ImGui::Render();
+  upload_preview(renderer, layout.preview);
+
+  const bool take_screenshot = screenshot_due();
+  const bool capture = take_screenshot || pending_plot_export_.has_value() || pending_window_export_.has_value();
+  ImageRGBA8 frame_image;
+  const auto render_start = Clock::now();
+  const bool rendered = renderer.render(capture ? &frame_image : nullptr);
+  render_ms_ = ms_between(render_start, Clock::now());
+  int rc = 0;
+  if (capture && rendered && frame_image.width > 0) {
+    rc = write_captures(frame_image, take_screenshot, layout);
+  } else if (capture && rendered && take_screenshot) {
+    std::cerr << "voltune-head gui: this window surface cannot be read back (no screenshot)\n";
+    rc = 1;
+  }
+  update_figures(frame_start);
+  if (take_screenshot && rendered) return rc;
+  if (auto timed_out = out_of_time()) return timed_out;
+  if (o_.max_fps > 0.0) {
+    const double left = 1000.0 / o_.max_fps - ms_between(frame_start, Clock::now());
+    if (left > 0.5) std::this_thread::sleep_for(std::chrono::microseconds(static_cast<long>(left * 1000.0)));
+  }
+  return std::nullopt;
+}
+
 int GuiApp::run(Window& window, GuiRenderer& renderer, const protocol::State& initial) {
   const auto [fb0w, fb0h] = window.framebuffer_size();
   auto link = WallLink::open(wall_, initial, model_, std::max(1u, fb0w * 2 / 3), o_.insecure);
@@ -442,220 +682,18 @@ int GuiApp::run(Window& window, GuiRenderer& renderer, const protocol::State& in
   }
   link_ = std::move(link).value();
   layered_ = renderer.layers_supported();
-  const auto started = Clock::now();
-  auto last_frame = started;
-  std::optional<Clock::time_point> finish_since;
-  std::optional<std::uint64_t> finish_frame;
-  bool all_joined_once = false;
-  bool screenshot_taken = false;
+  loop_.started = loop_.last_frame = Clock::now();
+  loop_.cpu_ms_at_start = process_cpu_ms();
+  loop_.full_lines = wall_.nodes.size() * std::max<std::size_t>(1, model_.history_frames());
   int rc = 0;
-  const double frame_budget_ms = o_.max_fps > 0.0 ? 1000.0 / o_.max_fps : 0.0;
-  std::uint64_t gui_frames = 0;
-  double cpu_ms_at_loop = 0.0;
-  {
-    rusage usage{};
-    getrusage(RUSAGE_SELF, &usage);
-    cpu_ms_at_loop = static_cast<double>(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) * 1000.0 +
-                     static_cast<double>(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec) / 1000.0;
-  }
-  const std::size_t full_lines = wall_.nodes.size() * std::max<std::size_t>(1, model_.history_frames());
-
   while (!window.should_close() && !g_stop) {
-    const auto frame_start = Clock::now();
-    ++gui_frames;
-    window.poll_events();
-    renderer.begin_frame(o_.frames > 0);  // --frames: a script drives, not the pointer
-    const ImGuiIO& io = ImGui::GetIO();
-    const float scale = io.DisplayFramebufferScale.x > 0.0f ? io.DisplayFramebufferScale.x : 1.0f;
-    const float side = std::clamp(io.DisplaySize.x * 0.3f, 300.0f, 440.0f);
-    const ScreenRect area{0.0f, 0.0f, std::max(1.0f, io.DisplaySize.x - side), io.DisplaySize.y};
-    const ScreenRect preview = fit_preview(wall_, area);
-    const auto preview_width = static_cast<std::uint32_t>(std::max(1l, std::lround(preview.w * scale)));
-
-    camera_input(preview);
-    if (control_.changed()) link_->set_camera(camera_of(control_.pose(), box_), control_.take_changes());
-    // After the last counted frame (--frames) the wall stops, so the screenshot shows those frames.
-    link_->set_paused(view_.pause_wall || finish_frame.has_value());
-    for (const std::uint64_t requested : link_->update(preview_width)) frame_poses_[requested] = control_.pose();
-    while (frame_poses_.size() > 4096) frame_poses_.erase(frame_poses_.begin());
-    records_ms_ = link_->timings().update_ms;
-    tiles_ms_ = link_->timings().wall_thread_tiles_ms;
-    wall_cpu_ms_ = link_->timings().wall_thread_cpu_ms;
-    apply_script();
-
-    plot_ms_ = 0.0;
-    plot_window(area, preview);
-    draw_preview_overlays(ImGui::GetBackgroundDrawList(), preview, *link_, view_,
-                          plot_visible_ ? plot_window_rect_ : ScreenRect{});
-    side_panel(area, side);
-    ImGui::Render();
-    // A new picture goes to the GPU once a wall frame's tiles are all in (or
-    // 100 ms after the first of them), not once per tile.
-    bool upload = false;
-    if (link_->preview().changed) {
-      if (!preview_dirty_since_) preview_dirty_since_ = Clock::now();
-      std::uint64_t newest = 0, oldest_live = ~std::uint64_t{0};
-      for (std::size_t i = 0; i < wall_.nodes.size(); ++i) {
-        newest = std::max(newest, link_->preview().node_frames[i]);
-        if (link_->nodes()[i].live) oldest_live = std::min(oldest_live, link_->preview().node_frames[i]);
-      }
-      const bool frame_complete = oldest_live >= newest && link_->plot_frame() >= newest;
-      if (frame_complete || ms_between(*preview_dirty_since_, Clock::now()) > 1000.0) {
-        upload = link_->take_preview(preview_image_);
-        preview_dirty_since_.reset();
-      }
-    } else if (preview_image_.width == 0) {
-      upload = link_->take_preview(preview_image_);
-    }
-    renderer.set_preview(preview_image_, upload, preview, plot_visible_ ? plot_window_rect_ : ScreenRect{},
-                         view_.plot_alpha);
-    renderer.set_layer(plot_visible_ && layered_ ? pcp_view_.line_layer() : nullptr, pcp_view_.line_layer_key(),
-                       plot_rect_);
-
-    // --frames: after the last full wall frame, wait for its tiles, then take the screenshot.
-    bool take_screenshot = false;
-    if (o_.frames > 0 && !finish_frame && link_->stats().full_frames >= o_.frames) {
-      finish_frame = link_->stats().last_frame_id;
-      finish_since = Clock::now();
-    }
-    if (finish_frame) {
-      bool tiles_in = true;
-      for (std::size_t i = 0; i < wall_.nodes.size(); ++i) {
-        tiles_in = tiles_in && link_->preview().node_frames[i] >= *finish_frame && !link_->preview().changed;
-      }
-      take_screenshot = (tiles_in && ms_between(*finish_since, Clock::now()) > 150.0) ||
-                        ms_between(*finish_since, Clock::now()) > 3000.0;
-    }
-    const bool capture = take_screenshot || pending_plot_export_.has_value() || pending_window_export_.has_value();
-    ImageRGBA8 frame_image;
-    const auto render_start = Clock::now();
-    const bool rendered = renderer.render(capture ? &frame_image : nullptr);
-    render_ms_ = ms_between(render_start, Clock::now());
-    if (capture && rendered && frame_image.width > 0) {
-      if (pending_plot_export_) {
-        if (!plot_visible_) {
-          status_ = "plot export: the plot is hidden";
-        } else if (auto s = write_png(*pending_plot_export_, crop(frame_image, plot_window_rect_, scale)); !s) {
-          status_ = s.error().message;
-        } else {
-          status_ = "wrote the plot to " + *pending_plot_export_;
-        }
-        pending_plot_export_.reset();
-      }
-      if (pending_window_export_) {
-        auto s = write_png(*pending_window_export_, frame_image);
-        status_ = s ? "wrote the window to " + *pending_window_export_ : s.error().message;
-        pending_window_export_.reset();
-      }
-      if (take_screenshot) {
-        if (!o_.screenshot.empty()) {
-          if (auto s = write_png(o_.screenshot, frame_image); !s) {
-            std::cerr << "voltune-head gui: " << s.error().message << "\n";
-            rc = 1;
-          } else {
-            std::printf("voltune-head gui: wrote %s (%ux%u)\n", o_.screenshot.c_str(), frame_image.width,
-                        frame_image.height);
-          }
-          nlohmann::json layout;
-          layout["window"] = {frame_image.width, frame_image.height};
-          layout["preview"] = rect_json(preview, scale);
-          layout["plot"] = plot_visible_ ? rect_json(plot_rect_, scale) : nlohmann::json(nullptr);
-          layout["plot_window"] = plot_visible_ ? rect_json(plot_window_rect_, scale) : nlohmann::json(nullptr);
-          layout["side_panel"] = rect_json({area.w, 0.0f, side, area.h}, scale);
-          for (std::size_t i = 0; i < wall_.nodes.size(); ++i) {
-            const auto c = pcp::node_colour(i);
-            layout["node_colours"].push_back({std::lround(c.r * 255.0f), std::lround(c.g * 255.0f),
-                                              std::lround(c.b * 255.0f)});
-          }
-          layout["lines"] = model_.lines().size();
-          layout["visible_axes"] = model_.visible_axes().size();
-          std::ofstream(o_.screenshot + ".json") << layout.dump(2) << "\n";
-        }
-        screenshot_taken = true;
-      }
-    } else if (capture && rendered && take_screenshot) {
-      std::cerr << "voltune-head gui: this window surface cannot be read back (no screenshot)\n";
-      rc = 1;
-      screenshot_taken = true;
-    }
-
-    // Figures.
-    const auto now = Clock::now();
-    work_ms_ = ms_between(frame_start, now);
-    const double interval = ms_between(last_frame, frame_start);
-    last_frame = frame_start;
-    head_ms_ = records_ms_ + plot_ms_;
-    // Frames per second over the last second.
-    frame_starts_.push_back(frame_start);
-    while (frame_starts_.size() > 2 && frame_start - frame_starts_.front() > std::chrono::seconds(1)) {
-      frame_starts_.pop_front();
-    }
-    if (frame_starts_.size() >= 2) {
-      fps_ = static_cast<double>(frame_starts_.size() - 1) /
-             std::max(1e-9, ms_between(frame_starts_.front(), frame_starts_.back()) / 1000.0);
-    }
-    head_history_.push_back(static_cast<float>(head_ms_));
-    while (head_history_.size() > kSparkline) head_history_.pop_front();
-    bool all_live = true;
-    for (const auto& n : link_->nodes()) all_live = all_live && n.live;
-    all_joined_once = all_joined_once || all_live;
-    if (gui_frames > 1 && interval > 0.0) {  // the first frame has no interval
-      const std::vector<std::pair<const char*, double>> sample = {
-          {"frame_interval_ms", interval}, {"frame_work_ms", work_ms_},   {"render_ms", render_ms_},
-          {"head_ms", head_ms_},           {"records_ms", records_ms_},   {"plot_ms", plot_ms_},
-          {"wall_thread_cpu_ms", wall_cpu_ms_}, {"wall_thread_tiles_ms", tiles_ms_}};
-      all_.add(sample);
-      if (model_.aggregation() == pcp::Aggregation::PerNode && model_.lines().size() >= full_lines &&
-          model_.visible_axes().size() >= 12) {
-        full_plot_.add(sample);
-      }
-    }
-
-    if (screenshot_taken) break;
-    if (o_.frames > 0) {
-      const double elapsed_s = ms_between(started, now) / 1000.0;
-      if (!all_joined_once && elapsed_s > o_.join_timeout_s) {
-        std::cerr << "voltune-head gui: not every node joined within " << o_.join_timeout_s << " s\n";
-        rc = 1;
-        break;
-      }
-      if (elapsed_s > o_.timeout_s) {
-        std::cerr << "voltune-head gui: " << link_->stats().full_frames << " of " << o_.frames
-                  << " wall frames within the timeout of " << o_.timeout_s << " s\n";
-        rc = 1;
-        break;
-      }
-    }
-    if (frame_budget_ms > 0.0) {
-      const double left = frame_budget_ms - ms_between(frame_start, Clock::now());
-      if (left > 0.5) std::this_thread::sleep_for(std::chrono::microseconds(static_cast<long>(left * 1000.0)));
+    if (auto done = frame(window, renderer)) {
+      rc = *done;
+      break;
     }
   }
-
   if (o_.demo || o_.quit_nodes) link_->quit_nodes();
-  nlohmann::json stats;
-  {
-    // CPU time of this process (its llvmpipe threads included) per GUI frame:
-    // a cost figure that other load on the machine disturbs less than wall time.
-    rusage usage{};
-    getrusage(RUSAGE_SELF, &usage);
-    const double cpu_ms = static_cast<double>(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) * 1000.0 +
-                          static_cast<double>(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec) / 1000.0;
-    stats["cpu_ms_per_gui_frame"] = gui_frames > 0 ? (cpu_ms - cpu_ms_at_loop) / static_cast<double>(gui_frames) : 0.0;
-  }
-  stats["all_frames"] = all_.to_json();
-  stats["full_plot_frames"] = full_plot_.to_json();
-  stats["full_plot"] = {{"nodes", wall_.nodes.size()}, {"frames_per_node", model_.history_frames()},
-                        {"lines", full_lines}, {"axes_at_least", 12}};
-  stats["wall"] = {{"frames_done", link_->stats().frames_done}, {"full_frames", link_->stats().full_frames},
-                   {"state_broadcasts", link_->stats().state_broadcasts},
-                   {"input_events", link_->stats().input_events}, {"wall_ms_last", link_->stats().wall_ms}};
-  stats["device"] = renderer.device_name();
-  stats["window"] = {renderer.extent().width, renderer.extent().height};
-  stats["validation_messages"] = renderer.validation_messages();
-  stats["imgui_triangles_last_frame"] = ImGui::GetIO().MetricsRenderIndices / 3;
-  stats["plot_layer"] = {{"used", layered_}, {"rebuilds", pcp_view_.layer_rebuilds()},
-                         {"renders", renderer.layer_renders()}, {"gui_frames", gui_frames}};
+  const nlohmann::json stats = final_stats(renderer);
   if (o_.frames > 0) print_summary(stats);
   if (!o_.stats.empty()) std::ofstream(o_.stats) << stats.dump(2) << "\n";
   if (renderer.validation_messages() > 0) {
