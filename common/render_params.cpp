@@ -250,7 +250,8 @@ std::string params_label(const RenderParams& p) {
     if (row.sweep == SweepUse::Range) {
       out += std::string(row.key) + "=" + number_text(row.get(p, 0));
     } else {
-      out += (toggle_state(row, p) ? "" : "-") + std::string(row.toggle_name());
+      if (!toggle_state(row, p)) out += '-';
+      out += row.toggle_name();
     }
   }
   return out;
