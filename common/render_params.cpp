@@ -259,16 +259,9 @@ std::string params_label(const RenderParams& p) {
 
 RenderParams reference_params(const RenderParams& base) {
   RenderParams r = base;
-  r.sample_dist = 0.5;
-  r.image_factor = 1.0;
-  r.ert = false;
-  r.ess = false;
-  r.adaptive = false;
-  // The occupancy grid only skips samples whose opacity is exactly 0, so it
-  // leaves the image unchanged (tests/test_display checks this bit for bit)
-  // and stays on; gradients are the paper's central differences.
-  r.ess_grid = true;
-  r.gradients = GradientSource::Central;
+  for (const auto& row : render_param_table()) {
+    if (row.reference) row.set(r, 0, *row.reference);
+  }
   return r;
 }
 

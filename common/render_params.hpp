@@ -6,6 +6,7 @@
 // spelling the list again. Adding a parameter: docs/architecture.md.
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -80,6 +81,9 @@ struct ParamRow {
   // A full params object (protocol, records) must have it; false for keys
   // added within a version, which default when absent.
   bool required = true;
+  // What the high-quality reference renders with (reference_params());
+  // nothing: the value of the frame it is the reference of.
+  std::optional<double> reference;
   SweepUse sweep = SweepUse::None;
   std::string_view sweep_name;  // --toggle name and sweep CSV column ("" = key)
   PlotUse plot = PlotUse::None;
@@ -116,15 +120,16 @@ bool variant_has(std::string_view variant, std::string_view effect);
 inline constexpr std::array<ParamRow, 15> kRenderParamTable{{
     {.key = "sampleDist", .label = "step length in voxels of the smallest spacing", .unit = "voxels",
      .kind = ParamKind::Number, .lo = 0.001, .hi = 1000.0, .gui_lo = 0.05, .gui_hi = 4.0, .gui_log = true,
-     .sweep = SweepUse::Range, .plot = PlotUse::Continuous, .plot_shown = true, .shader = ShaderPath::Uniform,
+     .reference = 0.5, .sweep = SweepUse::Range, .plot = PlotUse::Continuous, .plot_shown = true, .shader = ShaderPath::Uniform,
      .get = [](const RenderParams& p, int) { return p.sample_dist; },
      .set = [](RenderParams& p, int, double v) { p.sample_dist = v; }},
     {.key = "imageFactor", .label = "render at 1/F of the tile's resolution and upscale bilinearly",
-     .kind = ParamKind::Number, .lo = 1.0, .hi = 64.0, .gui_lo = 1.0, .gui_hi = 8.0, .sweep = SweepUse::Range,
+     .kind = ParamKind::Number, .lo = 1.0, .hi = 64.0, .gui_lo = 1.0, .gui_hi = 8.0, .reference = 1.0,
+     .sweep = SweepUse::Range,
      .plot = PlotUse::Continuous, .plot_shown = true, .shader = ShaderPath::Host,
      .get = [](const RenderParams& p, int) { return p.image_factor; },
      .set = [](RenderParams& p, int, double v) { p.image_factor = v; }},
-    {.key = "ert", .label = "early ray termination", .kind = ParamKind::Bool, .sweep = SweepUse::Toggle,
+    {.key = "ert", .label = "early ray termination", .kind = ParamKind::Bool, .reference = 0.0, .sweep = SweepUse::Toggle,
      .plot = PlotUse::Toggle, .plot_shown = true, .shader = ShaderPath::SpecConstant,
      .get = [](const RenderParams& p, int) { return p.ert ? 1.0 : 0.0; },
      .set = [](RenderParams& p, int, double v) { p.ert = v != 0.0; }},
@@ -134,7 +139,7 @@ inline constexpr std::array<ParamRow, 15> kRenderParamTable{{
      .get = [](const RenderParams& p, int) { return p.ert_threshold; },
      .set = [](RenderParams& p, int, double v) { p.ert_threshold = v; }},
     {.key = "ess", .label = "empty-space skipping: n steps at once while transparent", .kind = ParamKind::Bool,
-     .sweep = SweepUse::Toggle, .plot = PlotUse::Toggle, .plot_shown = true, .shader = ShaderPath::SpecConstant,
+     .reference = 0.0, .sweep = SweepUse::Toggle, .plot = PlotUse::Toggle, .plot_shown = true, .shader = ShaderPath::SpecConstant,
      .get = [](const RenderParams& p, int) { return p.ess ? 1.0 : 0.0; },
      .set = [](RenderParams& p, int, double v) { p.ess = v != 0.0; }},
     {.key = "essFactor", .label = "steps advanced at once through empty space (n)", .unit = "steps",
@@ -143,8 +148,8 @@ inline constexpr std::array<ParamRow, 15> kRenderParamTable{{
      .get = [](const RenderParams& p, int) { return static_cast<double>(p.ess_factor); },
      .set = [](RenderParams& p, int, double v) { p.ess_factor = static_cast<std::uint32_t>(v); }},
     {.key = "adaptive", .label = "after a skip lands in data, step back n-1 and resample at the normal step",
-     .kind = ParamKind::Bool, .sweep = SweepUse::Toggle, .plot = PlotUse::Toggle, .plot_shown = true,
-     .shader = ShaderPath::SpecConstant,
+     .kind = ParamKind::Bool, .reference = 0.0, .sweep = SweepUse::Toggle, .plot = PlotUse::Toggle,
+     .plot_shown = true, .shader = ShaderPath::SpecConstant,
      .get = [](const RenderParams& p, int) { return p.adaptive ? 1.0 : 0.0; },
      .set = [](RenderParams& p, int, double v) { p.adaptive = v != 0.0; }},
     {.key = "shading", .label = "Blinn-Phong shading with gradients", .kind = ParamKind::Bool,
@@ -152,14 +157,17 @@ inline constexpr std::array<ParamRow, 15> kRenderParamTable{{
      .get = [](const RenderParams& p, int) { return p.shading ? 1.0 : 0.0; },
      .set = [](RenderParams& p, int, double v) { p.shading = v != 0.0; }},
     {.key = "essGrid", .label = "leap over bricks the transfer function makes empty (occupancy grid)",
-     .kind = ParamKind::Bool, .required = false, .sweep = SweepUse::Toggle, .plot = PlotUse::Toggle,
-     .shader = ShaderPath::SpecConstant,
+     // It only skips samples of opacity exactly 0, so the image does not change
+     // (tests/display checks it bit for bit): the reference keeps it on.
+     .kind = ParamKind::Bool, .required = false, .reference = 1.0, .sweep = SweepUse::Toggle,
+     .plot = PlotUse::Toggle, .shader = ShaderPath::SpecConstant,
      .get = [](const RenderParams& p, int) { return p.ess_grid ? 1.0 : 0.0; },
      .set = [](RenderParams& p, int, double v) { p.ess_grid = v != 0.0; }},
     // Toggled and plotted as "pregrad": whether precomputed gradients ran
     // (auto resolves per scene), read off the variant.
     {.key = "gradients", .label = "shading gradients: central differences per sample, or precomputed at the voxels",
-     .kind = ParamKind::Choice, .lo = 0, .hi = 2, .required = false, .sweep = SweepUse::Toggle,
+     .kind = ParamKind::Choice, .lo = 0, .hi = 2, .required = false, .reference = 1.0 /* central */,
+     .sweep = SweepUse::Toggle,
      .sweep_name = "pregrad", .plot = PlotUse::Toggle, .plot_name = "pregrad", .shader = ShaderPath::SpecConstant,
      .choices = detail::kGradientNames, .toggle_off = 1, .toggle_on = 0,
      .get = [](const RenderParams& p, int) { return static_cast<double>(p.gradients); },
@@ -239,7 +247,9 @@ bool same_params(const RenderParams& a, const RenderParams& b, double relative_t
 // pregrad" (ranged ones with their value, toggles by name, "-" when off).
 std::string params_label(const RenderParams& p);
 
-// The high-quality settings a reference image is rendered with.
+// The high-quality settings a reference image is rendered with: `base` with
+// each row's reference value (the paper's: sampleDist 0.5, imageFactor 1, no
+// ERT, ESS or backtracking, central gradients).
 RenderParams reference_params(const RenderParams& base);
 
 }  // namespace voltune
