@@ -116,7 +116,8 @@ const Column kAfterParams[] = {
 // clang-format on
 
 // The parameters' columns as version 1 wrote them (a frozen format); the
-// table's later rows follow in table order.
+// table's later rows go at the end of the line, in table order, so readers
+// that count columns keep finding every v1 column where it was.
 constexpr std::string_view kV1ParamOrder[] = {
     "sampleDist", "imageFactor", "ert",        "ertThreshold",     "ess",              "essFactor",
     "adaptive",   "essGrid",     "gradients",  "shading",          "background",       "lighting.ambient",
@@ -138,12 +139,12 @@ const std::vector<Column>& columns() {
   static const std::vector<Column> all = [] {
     std::vector<Column> out(std::begin(kBeforeParams), std::end(kBeforeParams));
     for (const auto key : kV1ParamOrder) add_param_columns(*find_param(key), out);
+    out.insert(out.end(), std::begin(kAfterParams), std::end(kAfterParams));
     for (const auto& row : render_param_table()) {
       if (std::find(std::begin(kV1ParamOrder), std::end(kV1ParamOrder), row.key) == std::end(kV1ParamOrder)) {
         add_param_columns(row, out);
       }
     }
-    out.insert(out.end(), std::begin(kAfterParams), std::end(kAfterParams));
     return out;
   }();
   return all;

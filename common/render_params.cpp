@@ -176,7 +176,11 @@ void read_params_from(JsonReader r, RenderParams& p, ParamsForm form, bool extra
   for (const auto& row : render_param_table()) {
     const auto [group, leaf] = split_key(row.key);
     if (group.empty()) {
-      if (form == ParamsForm::Full ? row.required || r.has(leaf) : r.has(leaf)) read_param(r, leaf, row, p);
+      if (form == ParamsForm::Full ? row.required || r.has(leaf) : r.has(leaf)) {
+        read_param(r, leaf, row, p);
+      } else if (form == ParamsForm::Full && row.absent) {
+        row.set(p, 0, *row.absent);
+      }
     } else if (std::find(groups.begin(), groups.end(), group) == groups.end()) {
       groups.push_back(group);
     }
@@ -189,7 +193,11 @@ void read_params_from(JsonReader r, RenderParams& p, ParamsForm form, bool extra
     for (const auto& row : render_param_table()) {
       const auto [row_group, leaf] = split_key(row.key);
       if (row_group != group) continue;
-      if (form == ParamsForm::Full ? row.required || g.has(leaf) : g.has(leaf)) read_param(g, leaf, row, p);
+      if (form == ParamsForm::Full ? row.required || g.has(leaf) : g.has(leaf)) {
+        read_param(g, leaf, row, p);
+      } else if (form == ParamsForm::Full && row.absent) {
+        row.set(p, 0, *row.absent);
+      }
       if (!g.ok()) return;
     }
   }

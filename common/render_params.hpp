@@ -81,6 +81,9 @@ struct ParamRow {
   // A full params object (protocol, records) must have it; false for keys
   // added within a version, which default when absent.
   bool required = true;
+  // A full params object without the key (written before the row existed):
+  // the value those writers rendered with; nothing: the default.
+  std::optional<double> absent;
   // What the high-quality reference renders with (reference_params());
   // nothing: the value of the frame it is the reference of.
   std::optional<double> reference;

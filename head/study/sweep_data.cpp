@@ -282,6 +282,18 @@ Table make_table(const Plan& plan, const Indexed& have) {
   return table;
 }
 
+namespace {
+
+// The toggles' columns as version 1 wrote them; toggles added since go at the
+// end of the line, so readers that count columns find every v1 column where it was.
+constexpr std::string_view kV1Toggles[] = {"ert", "ess", "adaptive", "shading", "essGrid", "pregrad"};
+
+bool in_v1(Toggle t) {
+  return std::find(std::begin(kV1Toggles), std::end(kV1Toggles), t->toggle_name()) != std::end(kV1Toggles);
+}
+
+}  // namespace
+
 Status write_table_csv(const std::string& path, const Plan& plan, const Table& table) {
   std::ofstream out(path);
   if (!out) return make_error("cannot write '" + path + "'");
@@ -291,8 +303,14 @@ Status write_table_csv(const std::string& path, const Plan& plan, const Table& t
   for (const auto& row : render_param_table()) {
     if (row.sweep == SweepUse::Range) out << ',' << row.key;
   }
-  for (Toggle t : all_toggles()) out << ',' << t->toggle_name();
-  out << ",frames,time_ms,frame_ms,relPerf,psnr,mssim,reference_ms,predicted_ms,pareto_mssim,pareto_psnr\n";
+  for (Toggle t : all_toggles()) {
+    if (in_v1(t)) out << ',' << t->toggle_name();
+  }
+  out << ",frames,time_ms,frame_ms,relPerf,psnr,mssim,reference_ms,predicted_ms,pareto_mssim,pareto_psnr";
+  for (Toggle t : all_toggles()) {
+    if (!in_v1(t)) out << ',' << t->toggle_name();
+  }
+  out << '\n';
   for (const auto& r : table.rows) {
     const auto b = [](bool x) { return x ? "1" : "0"; };
     out << plan.config.views[r.view].name << ',' << r.view << ',' << (r.reference ? "reference" : "setting") << ','
@@ -300,11 +318,17 @@ Status write_table_csv(const std::string& path, const Plan& plan, const Table& t
     for (const auto& row : render_param_table()) {
       if (row.sweep == SweepUse::Range) out << ',' << num(row.get(r.setting, 0));
     }
-    for (Toggle t : all_toggles()) out << ',' << b(toggle_state(*t, r.setting));
+    for (Toggle t : all_toggles()) {
+      if (in_v1(t)) out << ',' << b(toggle_state(*t, r.setting));
+    }
     out << ',' << r.summary.frames << ',' << fmt(r.summary.time_ms, 4) << ','
         << fmt(r.summary.frame_ms, 4) << ',' << fmt(r.rel_perf, 4) << ',' << fmt(r.summary.psnr, 4) << ','
         << fmt(r.summary.mssim, 6) << ',' << fmt(r.summary.reference_ms, 2) << ',' << fmt(r.predicted_ms, 4) << ','
-        << b(r.pareto_mssim) << ',' << b(r.pareto_psnr) << '\n';
+        << b(r.pareto_mssim) << ',' << b(r.pareto_psnr);
+    for (Toggle t : all_toggles()) {
+      if (!in_v1(t)) out << ',' << b(toggle_state(*t, r.setting));
+    }
+    out << '\n';
   }
   if (!out) return make_error("cannot write '" + path + "'");
   return ok_status();
