@@ -51,6 +51,7 @@ struct RenderParams {
   GradientSource gradients = GradientSource::Auto;
   glm::dvec3 background{0.0, 0.0, 0.0};
   Lighting lighting;
+  bool opacity_table = true;    // TF table baked for the step's opacity (no per-sample exp2/log2)
 
   bool operator==(const RenderParams&) const = default;
   nlohmann::json to_json() const;
@@ -120,7 +121,7 @@ bool variant_has(std::string_view variant, std::string_view effect);
 
 // One row per parameter, in the order of the v1 formats (CSV columns, plot
 // axes). New parameters go at the end.
-inline constexpr std::array<ParamRow, 15> kRenderParamTable{{
+inline constexpr std::array<ParamRow, 16> kRenderParamTable{{
     {.key = "sampleDist", .label = "step length in voxels of the smallest spacing", .unit = "voxels",
      .kind = ParamKind::Number, .lo = 0.001, .hi = 1000.0, .gui_lo = 0.05, .gui_hi = 4.0, .gui_log = true,
      .reference = 0.5, .sweep = SweepUse::Range, .plot = PlotUse::Continuous, .plot_shown = true, .shader = ShaderPath::Uniform,
@@ -197,6 +198,12 @@ inline constexpr std::array<ParamRow, 15> kRenderParamTable{{
      .hi = 1000.0, .shader = ShaderPath::Uniform,
      .get = [](const RenderParams& p, int) { return p.lighting.shininess; },
      .set = [](RenderParams& p, int, double v) { p.lighting.shininess = v; }},
+    // The reference keeps the exact per-sample formula (docs/raycaster.md: the bound between the two).
+    {.key = "opacityTable", .label = "opacity correction baked into the TF table for the step (exact formula per sample when off)",
+     .kind = ParamKind::Bool, .required = false, .absent = 0.0, .reference = 0.0, .sweep = SweepUse::Toggle,
+     .plot = PlotUse::Toggle, .shader = ShaderPath::SpecConstant,
+     .get = [](const RenderParams& p, int) { return p.opacity_table ? 1.0 : 0.0; },
+     .set = [](RenderParams& p, int, double v) { p.opacity_table = v != 0.0; }},
 }};
 
 constexpr std::span<const ParamRow> render_param_table() { return kRenderParamTable; }

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <numeric>
 #include <span>
 #include <vector>
@@ -230,15 +231,33 @@ Status RayCaster::set_volume(const Volume& volume) {
 void RayCaster::set_transfer_function(const TransferFunction& tf) {
   device_.wait_idle();
   tf_table_ = tf.bake(kTransferFunctionSize);
-  const auto& table = tf_table_;
   tf_image_ = vk::create_image(device_, {VK_IMAGE_TYPE_1D, VK_FORMAT_R32G32B32A32_SFLOAT,
-                                         {kTransferFunctionSize, 1, 1},
+                                         {2 * kTransferFunctionSize, 1, 1},
                                          VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT,
                                          "transfer function " + tf.name});
-  vk::upload_image(device_, tf_image_, std::as_bytes(std::span(table)));
+  upload_tf_texels(1.0);
   raycast_.bind_image(binding::kTransferFunction, tf_image_.view(), linear_sampler_.get());
   tf_ = tf;
   upload_occupancy();
+}
+
+void RayCaster::upload_tf_texels(double alpha_exponent) {
+  // First half: alpha' = 1 - (1 - alpha)^e per entry, in double; for e =
+  // sampleDist a whole segment's opacity (the shader skips the per-sample
+  // exp2/log2). Second half: the TF as baked (per-sample correction, and the
+  // exact opacity of a ray's shorter last segment).
+  std::vector<glm::vec4> texels = tf_table_;
+  for (auto& t : texels) {
+    const double a = t.a;
+    if (a <= 0.0 || a >= 1.0) continue;
+    // Never rounds a visible entry to 0: the occupancy grid classified by the TF's alpha.
+    t.a = std::max(static_cast<float>(-std::expm1(alpha_exponent * std::log1p(-a))),
+                   std::numeric_limits<float>::min());
+  }
+  texels.insert(texels.end(), tf_table_.begin(), tf_table_.end());
+  device_.wait_idle();
+  vk::upload_image(device_, tf_image_, std::as_bytes(std::span(texels)));
+  tf_alpha_exponent_ = alpha_exponent;
 }
 
 ImageRGBA8 RayCaster::read_shown_image() const {
@@ -355,6 +374,8 @@ Result<FrameResult> RayCaster::render(const Camera& camera, const TileView& view
     return make_error("blend ramps are wider than the tile");
   }
   if (v.pregrad) ensure_gradients();  // once per volume; its time counts into this frame
+  // The baked half follows the step (off: the shader reads the TF's own half).
+  if (v.opacity_table && params.sample_dist != tf_alpha_exponent_) upload_tf_texels(params.sample_dist);
   const FrameUniforms u = make_uniforms(camera, view, params, result.grid, options);
   std::memcpy(uniforms_.mapped(), &u, sizeof(u));
   uniforms_.flush();

@@ -120,6 +120,7 @@ class RayCaster {
                               const LowResGrid& grid, const RenderOptions& options) const;
   std::uint32_t row_stride(std::uint32_t groups_y) const;
   void upload_occupancy();
+  void upload_tf_texels(double alpha_exponent);
   void ensure_gradients();
 
   vk::Device& device_;
@@ -148,7 +149,10 @@ class RayCaster {
   VkDeviceSize shown_offset_ = 0;
   std::uint32_t last_width_ = 0, last_height_ = 0;
   std::optional<TransferFunction> tf_;
-  std::vector<glm::vec4> tf_table_;  // tf_ baked (the texture's texels; classifies the bricks)
+  std::vector<glm::vec4> tf_table_;  // tf_ baked (classifies the bricks; the texture's texels for exponent 1)
+  // The texture's first half holds alpha' = 1 - (1 - alpha)^tf_alpha_exponent_
+  // (the last sampleDist rendered with the opacity table), its second tf_table_.
+  double tf_alpha_exponent_ = 1.0;
 };
 
 }  // namespace voltune

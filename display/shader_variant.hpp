@@ -23,6 +23,7 @@ struct ShaderVariant {
   bool counters = true;
   bool ess_grid = true;  // occupancy-grid leaps
   bool pregrad = false;  // precomputed gradients (only with shading)
+  bool opacity_table = true;  // the TF table holds alpha' for a whole segment
   // e.g. "shading+pregrad+ert+ess+adaptive+essGrid+counters", or "plain" with none.
   std::string name() const;
   bool operator==(const ShaderVariant&) const = default;
@@ -63,6 +64,7 @@ inline constexpr SpecConstant<RaycastKey> kRaycastConstants[] = {
     {7, "kSplit", [](const RaycastKey& k) { return k.split_loop; }},
     {8, "kFootprint", [](const RaycastKey& k) { return k.footprint; }},
     {9, "kDirect", [](const RaycastKey& k) { return k.direct; }},
+    {10, "kOpacityTable", [](const RaycastKey& k) { return k.variant.opacity_table; }},
 };
 inline constexpr SpecConstant<UpscaleKey> kUpscaleConstants[] = {
     {0, "kIdentity", [](const UpscaleKey& k) { return k.identity; }},

@@ -27,6 +27,11 @@ layout(constant_id = 6) const bool kPregrad = false; // value + gradient from on
 layout(constant_id = 7) const bool kSplit = false;   // search and composite in separate loops
 layout(constant_id = 8) const bool kFootprint = true; // 4 x 2 pixel blocks per 8 invocations
 layout(constant_id = 9) const bool kDirect = false;   // image factor 1, no blending: write the tile's RGBA8 pixels
+// Whole segments read alpha already corrected for the step from the TF
+// texture's first half (1 - (1 - alpha)^sampleDist, display/raycaster.cpp):
+// no exp2/log2 per sample. Off: the second half (the TF's alpha), corrected
+// per sample.
+layout(constant_id = 10) const bool kOpacityTable = true;
 
 layout(set = 0, binding = BINDING_VOLUME) uniform sampler3D volume_tex;
 layout(set = 0, binding = BINDING_TF) uniform sampler1D tf_tex;
@@ -43,9 +48,15 @@ float normalised_value(vec3 tc) {
   return clamp(texture(volume_tex, tc).r * frame.value_map.x + frame.value_map.y, 0.0, 1.0);
 }
 
+// The TF texture holds two tables of n entries: [0, n) with alpha baked for a
+// whole segment, [n, 2n) with the TF's alpha; entry i of each at v = i / (n - 1).
+vec4 tf_table(float v, float first) {
+  const float n = frame.value_map.z;
+  return texture(tf_tex, (first + v * (n - 1.0) + 0.5) / (2.0 * n));
+}
+
 vec4 transfer(float v) {
-  const float n = frame.value_map.z;  // table entry i holds the TF at i / (n - 1)
-  return texture(tf_tex, (v * (n - 1.0) + 0.5) / n);
+  return tf_table(v, kOpacityTable ? 0.0 : frame.value_map.z);
 }
 
 vec3 gradient(vec3 tc) {
@@ -149,6 +160,12 @@ void main() {
         vec4 tf = vec4(0.0);
         vec4 packed = vec4(0.0);
         float seg_len = step;
+        // kOpacityTable: the last composited sample, so a shorter last
+        // segment gets its exact share after the loop (nothing follows it).
+        bool tail_composited = false;
+        float tail_before = 0.0, tail_a = 0.0, tail_v = 0.0;
+        vec3 tail_c = vec3(0.0);
+        float v = 0.0;
         while (s < n) {
           bool found = false;
           while (s < n) {
@@ -157,7 +174,6 @@ void main() {
             seg_len = (s + 1u == n) ? max(len - seg_start, 0.0) : step;
             const float t = t0 + seg_start + 0.5 * seg_len;
             tc = (origin + t * dir - frame.box_min.xyz) * frame.inv_extent.xyz;
-            float v;
             if (kPregrad) {
               packed = texture(gradient_tex, tc);
               v = clamp(packed.a * frame.value_map.x + frame.value_map.y, 0.0, 1.0);
@@ -218,12 +234,19 @@ void main() {
           if (found) {
             ++non_empty;
             // alpha' = 1 - (1 - alpha)^(seg_len / reference step); exact for alpha = 1.
-            const float a = tf.a >= 1.0 ? 1.0 : 1.0 - exp2(log2(1.0 - tf.a) * seg_len * frame.march.y);
+            const float a = kOpacityTable ? tf.a : (tf.a >= 1.0 ? 1.0 : 1.0 - exp2(log2(1.0 - tf.a) * seg_len * frame.march.y));
             vec3 c = tf.rgb;
             if (kShading) {
               const vec3 g = kPregrad ? (packed.rgb * frame.gradient_map.x + frame.gradient_map.y) * frame.grad_scale.xyz
                                       : gradient(tc);
               c = shade(c, g, dir);
+            }
+            if (kOpacityTable) {
+              tail_composited = s + 1u == n;
+              tail_before = opacity;
+              tail_a = a;
+              tail_v = v;
+              tail_c = c;
             }
             colour += (1.0 - opacity) * a * c;
             opacity += (1.0 - opacity) * a;
@@ -242,6 +265,15 @@ void main() {
         // a shader's loops after 65535 iterations in all). The host refuses
         // such a frame instead of showing a silently truncated image.
         cut = !stopped && s < n;
+        const float tail_len = max(len - float(n - 1u) * step, 0.0);  // as seg_len of segment n - 1
+        if (kOpacityTable && tail_composited && tail_len < step) {
+          // The last segment is shorter than the table's: its exact opacity
+          // from the TF's own alpha (the baked one may have rounded to 1). Once per ray.
+          const float raw = tf_table(tail_v, frame.value_map.z).a;
+          const float exact = raw >= 1.0 ? 1.0 : 1.0 - exp2(log2(1.0 - raw) * tail_len * frame.march.y);
+          colour += (1.0 - tail_before) * (exact - tail_a) * tail_c;
+          opacity = tail_before + (1.0 - tail_before) * exact;
+        }
       }
     }
     const uint index = local.y * frame.lowres.z + local.x;

@@ -28,7 +28,7 @@ for key in ["frame_ms", "frame_ms_min", "frame_ms_max", "time_ms", "variant", "p
 assert r["frames"] == 2, r["frames"]
 assert r["frame_ms_min"] <= r["frame_ms"] <= r["frame_ms_max"]
 assert r["params"]["sampleDist"] == 0.5
-assert r["variant"] == "shading+pregrad+ert+ess+adaptive+essGrid+counters", r["variant"]
+assert r["variant"] == "shading+pregrad+ert+ess+adaptive+essGrid+opacityTable+counters", r["variant"]
 assert r["tile"] == [0, 0, 64, 48]
 PY
 grep -q "a.png" "$tmp/out.txt" || fail "does not say where it wrote"

@@ -1,8 +1,11 @@
 // Records written before the render-parameter table (record v1, kept in
 // tests/data/records-v1/) still load, write back the same JSON keys and
-// values, and export to the same CSV, column for column.
+// values, and export to the same CSV, column for column. Parameters added
+// since come back with the value those frames rendered with (the table's
+// `absent`), in JSON and at the end of each CSV line.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -10,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "common/record_store.hpp"
+#include "common/render_params.hpp"
 
 using namespace voltune;
 
@@ -22,6 +26,40 @@ std::string slurp(const std::string& path) {
   std::stringstream s;
   s << in.rdbuf();
   return s.str();
+}
+
+// The line as read back: the keys it lacks that the table added since, with
+// the value a full object without them means.
+nlohmann::json with_later_params(nlohmann::json j) {
+  for (const auto& row : render_param_table()) {
+    const std::string key(row.key);
+    if (row.required || key.find('.') != std::string::npos || j["params"].contains(key)) continue;
+    RenderParams p;
+    if (row.absent) row.set(p, 0, *row.absent);
+    j["params"][key] = p.to_json()[key];
+  }
+  return j;
+}
+
+std::vector<std::string> lines_of(const std::string& text) {
+  std::vector<std::string> out;
+  std::stringstream s(text);
+  for (std::string line; std::getline(s, line);) out.push_back(line);
+  return out;
+}
+
+// Each line of `now` is the same line of `then`, then only the columns added since.
+void check_v1_prefix(const std::string& now, const std::string& then, const std::string& added_header) {
+  const auto a = lines_of(now), b = lines_of(then);
+  REQUIRE(a.size() == b.size());
+  REQUIRE(!a.empty());
+  CHECK(a[0] == b[0] + added_header);
+  for (std::size_t i = 1; i < a.size(); ++i) {
+    INFO("line " << i + 1);
+    CHECK(a[i].substr(0, b[i].size()) == b[i]);
+    CHECK(std::count(a[i].begin() + static_cast<std::ptrdiff_t>(b[i].size()), a[i].end(), ',') ==
+          std::count(added_header.begin(), added_header.end(), ','));
+  }
 }
 
 }  // namespace
@@ -39,7 +77,9 @@ TEST_CASE("Record v1 files from before the parameter table load and write back t
     while (std::getline(in, line)) {
       REQUIRE(i < read->records.size());
       // Every key and value as written then (doubles round-trip exactly).
-      CHECK(to_json(read->records[i]) == nlohmann::json::parse(line));
+      CHECK(to_json(read->records[i]) == with_later_params(nlohmann::json::parse(line)));
+      // The frames rendered with the per-sample opacity formula.
+      CHECK_FALSE(read->records[i].params.opacity_table);
       ++i;
     }
     CHECK(i == read->records.size());
@@ -52,6 +92,7 @@ TEST_CASE("Record v1 files export to the CSV they exported to then", "[common.re
   REQUIRE(read.ok());
   const std::string out = (std::filesystem::temp_directory_path() / "voltune_fixture.csv").string();
   REQUIRE(write_csv(out, read->records).ok());
-  CHECK(slurp(out) == slurp(kFixtures + "/wall-session.csv"));
+  check_v1_prefix(slurp(out), slurp(kFixtures + "/wall-session.csv"), ",params.opacityTable");
+  CHECK(slurp(out).find(",false\n") != std::string::npos);  // the v1 frames' opacityTable
   std::filesystem::remove(out);
 }

@@ -103,7 +103,7 @@ TEST_CASE("Counters match a constant-opacity cube counted by hand", "[display.co
   INFO("ambiguous rays " << e.ambiguous << ", rays " << c.rays << " vs " << e.rays << ", samples " << c.samples
                          << " vs " << e.samples << ", ert " << c.ert_rays << " vs " << e.ert << ", td " << c.td
                          << " vs " << e.td);
-  CHECK(r.variant.variant.name() == "shading+pregrad+ert+counters");  // nothing to skip in a constant medium
+  CHECK(r.variant.variant.name() == "shading+pregrad+ert+opacityTable+counters");  // nothing to skip in a constant medium
   CHECK(e.ert > 100);
   CHECK(e.rays < std::uint64_t{w} * h);  // the cube does not fill the view
   CHECK(std::llabs(static_cast<long long>(c.rays - e.rays)) <= static_cast<long long>(e.ambiguous));

@@ -255,3 +255,44 @@ TEST_CASE("Brick distances are the Chebyshev distance to the nearest occupied br
         }
   }
 }
+
+TEST_CASE("The opacity table takes the same samples as the per-sample formula, within its stated bound",
+          "[display.levers]") {
+  // Whole segments read alpha baked for the step, a ray's shorter last
+  // segment the exact formula (docs/raycaster.md); nothing else changes.
+  auto spec = GENERATE(as<std::string>{}, "ml:64", "jet:96x48x48", "sphere:40");
+  const Volume vol = load_or_fail(spec);
+  RayCaster& caster = caster_with(vol, preset_or_fail(default_preset_for(spec)));
+  const Camera cam = orbit_of(vol, 30, 20);
+  const auto view = whole_image(96, 80);
+  for (const double sd : {0.25, 0.5, 1.0, 2.5}) {
+    RenderParams exact = no_skipping();
+    exact.ert = false;  // no threshold decisions: identical samples
+    exact.sample_dist = sd;
+    exact.opacity_table = false;
+    RenderParams table = exact;
+    table.opacity_table = true;
+    const FrameResult a = render_or_fail(caster, cam, view, exact);
+    const FrameResult b = render_or_fail(caster, cam, view, table);
+    const ImageDiff d = compare(b.image, a.image);
+    INFO(spec << " sampleDist " << sd << ": max " << d.max_abs << " levels, PSNR " << d.psnr << " dB, "
+              << d.differing_pixels << " pixels differ");
+    std::printf("opacity table %s sampleDist %.2f: max %d levels, PSNR %.1f dB, %zu of %zu pixels differ\n",
+                spec.c_str(), sd, d.max_abs, d.psnr, static_cast<std::size_t>(d.differing_pixels),
+                static_cast<std::size_t>(view.tile.width) * view.tile.height);
+    CHECK_FALSE(a.variant.variant.opacity_table);
+    CHECK(b.variant.variant.opacity_table);
+    CHECK(b.counters->samples == a.counters->samples);
+    CHECK(b.counters->non_empty == a.counters->non_empty);
+    // Measured: at most 1 level in 1 of 7680 pixels (ml:64, sampleDist 0.5).
+    CHECK(d.max_abs <= 1);
+    CHECK(d.psnr >= 70.0);
+    // The baked half follows the step: back at this step after another, the
+    // same image bit for bit.
+    RenderParams other = table;
+    other.sample_dist = sd * 1.7;
+    render_or_fail(caster, cam, view, other);
+    CHECK(render_or_fail(caster, cam, view, table).image == b.image);
+  }
+  REQUIRE_NO_VALIDATION_MESSAGES();
+}

@@ -138,7 +138,7 @@ TEST_CASE("Counters compiled out leave the image unchanged", "[display.raycaster
   CHECK(with.image == without.image);
   CHECK(with.counters.has_value());
   CHECK_FALSE(without.counters.has_value());
-  CHECK(without.variant.variant.name() == "shading+pregrad+ert+ess+adaptive+essGrid");
+  CHECK(without.variant.variant.name() == "shading+pregrad+ert+ess+adaptive+essGrid+opacityTable");
   REQUIRE_NO_VALIDATION_MESSAGES();
 }
 

@@ -30,6 +30,7 @@ TEST_CASE("A sweep's v1 records give the same sweep.csv", "[head.sweep]") {
   // As recorded: --sample-dist 0.5,1 --image-factor 1 --toggle essGrid on local-2x1.
   auto views = load_views_config(kFixtures + "/sweep-views.json");
   REQUIRE(views.ok());
+  views->params.opacity_table = false;  // recorded before the opacity table existed
   Grid grid;
   grid.sample_dists = {0.5, 1.0};
   grid.image_factors = {1.0};
@@ -43,6 +44,16 @@ TEST_CASE("A sweep's v1 records give the same sweep.csv", "[head.sweep]") {
   const Table table = make_table(*plan, have);
   const std::string out = (std::filesystem::temp_directory_path() / "voltune_sweep_fixture.csv").string();
   REQUIRE(write_table_csv(out, *plan, table).ok());
-  CHECK(slurp(out) == slurp(kFixtures + "/sweep.csv"));
+  // Column for column, then the toggles added since (opacityTable: 0, as
+  // those frames rendered).
+  std::stringstream now(slurp(out)), then(slurp(kFixtures + "/sweep.csv"));
+  std::string a, b;
+  std::size_t lines = 0;
+  for (; std::getline(then, b); ++lines) {
+    REQUIRE(std::getline(now, a));
+    CHECK(a == b + (lines == 0 ? ",opacityTable" : ",0"));
+  }
+  CHECK_FALSE(std::getline(now, a));
+  CHECK(lines > 1);
   std::filesystem::remove(out);
 }

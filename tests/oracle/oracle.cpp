@@ -86,17 +86,40 @@ TransferLookup::TransferLookup(const TransferFunction& tf, const OracleOptions& 
   }
 }
 
-glm::dvec4 TransferLookup::operator()(double value) const {
-  if (table_.empty()) return tf_->evaluate(value);
-  // Linear filter at (v (n - 1) + 0.5) / n with texel centres at (i + 0.5) / n:
-  // the continuous index is v (n - 1), clamped to the table.
-  const double last = static_cast<double>(table_.size() - 1);
+namespace {
+
+// Where a value falls in an n-entry table: linear filter at (v (n - 1) + 0.5) / n
+// with texel centres at (i + 0.5) / n, so the continuous index is v (n - 1),
+// clamped to the table.
+struct TableSpot {
+  std::size_t i0 = 0, i1 = 0;
+  double w = 0.0;
+};
+TableSpot table_spot(double value, std::size_t n) {
+  const double last = static_cast<double>(n - 1);
   const double u = std::clamp(value * last, 0.0, last);
   const double base = std::floor(u);
   const auto i0 = static_cast<std::size_t>(base);
-  const std::size_t i1 = std::min(i0 + 1, table_.size() - 1);
-  const double w = u - base;
-  return table_[i0] + (table_[i1] - table_[i0]) * w;
+  return {i0, std::min(i0 + 1, n - 1), u - base};
+}
+
+double baked_entry(double a, double exponent) {
+  if (a <= 0.0 || a >= 1.0) return a;
+  return std::max(static_cast<float>(-std::expm1(exponent * std::log1p(-a))), std::numeric_limits<float>::min());
+}
+
+}  // namespace
+
+glm::dvec4 TransferLookup::operator()(double value) const {
+  if (table_.empty()) return tf_->evaluate(value);
+  const TableSpot t = table_spot(value, table_.size());
+  return table_[t.i0] + (table_[t.i1] - table_[t.i0]) * t.w;
+}
+
+double TransferLookup::baked_alpha(double value, double exponent) const {
+  const TableSpot t = table_spot(value, table_.size());
+  const double a0 = baked_entry(table_[t.i0].a, exponent), a1 = baked_entry(table_[t.i1].a, exponent);
+  return a0 + (a1 - a0) * t.w;
 }
 
 double correct_opacity(double alpha, double segment, double reference) {
@@ -167,6 +190,7 @@ OracleRay march(const Volume& volume, const TransferLookup& tf, const Ray& ray, 
   const double ref_step = volume.min_spacing();
   const double step = params.sample_dist * ref_step;
   const double flat = 1e-6 / ref_step;
+  const bool baked = params.opacity_table && tf.uses_table();  // the GPU's opacity table, mirrored
   r.count_margin = kInf;
   r.ert_margin = kInf;
   const auto hit = intersect_box(ray, box);
@@ -235,7 +259,11 @@ OracleRay march(const Volume& volume, const TransferLookup& tf, const Ray& ray, 
         continue;
       }
       ++r.non_empty;
-      const double alpha = correct_opacity(rgba.a, seg_len, ref_step);
+      // With the GPU's opacity table a whole segment reads the baked alpha; a
+      // shorter last one (and every segment without it) the exact formula.
+      const bool whole = !(s + 1 == n && seg_len < step);
+      const double alpha = baked && whole ? tf.baked_alpha(v, params.sample_dist)
+                                          : correct_opacity(rgba.a, seg_len, ref_step);
       glm::dvec3 c(rgba);
       if (params.shading) c = shade(c, gradient(volume, tc), ray.direction, params.lighting, flat);
       composite(r.acc, c, alpha);

@@ -75,6 +75,11 @@ class TransferLookup {
   TransferLookup(const TransferFunction& tf, const OracleOptions& options);
   glm::dvec4 operator()(double value) const;
   bool uses_table() const { return !table_.empty(); }
+  // The GPU's whole-segment alpha with the opacity table
+  // (RenderParams::opacity_table; needs the table): each entry's alpha baked
+  // to 1 - (1 - a)^exponent in double and stored as float (never rounded to
+  // 0 where a > 0), then interpolated like operator().
+  double baked_alpha(double value, double exponent) const;
 
  private:
   const TransferFunction* tf_;

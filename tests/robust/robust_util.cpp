@@ -78,15 +78,20 @@ Volume constant_volume(std::uint32_t n, std::uint8_t value) {
   return v;
 }
 
-double table_error(const TransferFunction& tf) {
+double table_error(const TransferFunction& tf, std::optional<double> opacity_exponent) {
   oracle::OracleOptions table;
   table.use_table = true;
   const oracle::TransferLookup lookup(tf, table);
   double e = 0.0;
   for (int i = 0; i <= 400000; ++i) {
     const double v = i / 400000.0;
-    const glm::dvec4 d = glm::abs(lookup(v) - tf.evaluate(v));
+    const glm::dvec4 exact = tf.evaluate(v);
+    const glm::dvec4 d = glm::abs(lookup(v) - exact);
     e = std::max({e, d.r, d.g, d.b, d.a});
+    if (opacity_exponent) {
+      e = std::max(e, std::abs(lookup.baked_alpha(v, *opacity_exponent) -
+                               oracle::correct_opacity(exact.a, *opacity_exponent, 1.0)));
+    }
   }
   return e;
 }
@@ -212,7 +217,8 @@ void check_unorm8_path(const Run& r, const Unorm8Tolerance& t) {
 
 void compare_all(const Volume& vol, const TransferFunction& tf, const Camera& cam, const TileView& view,
                  const RenderParams& params, const std::string& what, std::optional<Unorm8Tolerance> unorm8) {
-  const double tf_error = table_error(tf);
+  const double tf_error =
+      table_error(tf, params.opacity_table ? std::optional<double>(params.sample_dist) : std::nullopt);
   const Volume f = vol.type == VoxelType::Float32 ? vol : float_copy(vol);
   for (bool table : {true, false}) {
     const Run r = run(f, tf, cam, view, params, table, what + " float32");

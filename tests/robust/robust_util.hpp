@@ -55,8 +55,10 @@ Volume constant_volume(std::uint32_t n, std::uint8_t value);
 // A float32 volume of f(x, y, z); its value range is the values' min and max.
 template <class F>
 Volume float_volume(std::array<std::uint32_t, 3> dims, F&& f, const std::string& description);
-// max over v of |TF table - TF| over all four channels (dense scan).
-double table_error(const TransferFunction& tf);
+// max over v of |TF table - TF| over all four channels (dense scan); with an
+// exponent (sampleDist, the GPU's opacity table) also of |baked alpha of a whole
+// segment - its exact 1 - (1 - alpha)^exponent|.
+double table_error(const TransferFunction& tf, std::optional<double> opacity_exponent = std::nullopt);
 // A transfer function of constant colour and opacity.
 TransferFunction constant_tf(const glm::dvec3& rgb, double alpha);
 
