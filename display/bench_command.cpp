@@ -29,9 +29,9 @@ CLI::App* add_bench_command(CLI::App& app, BenchCommandOptions& o) {
       ->check(CLI::Range(1u, 1000u));
   cmd->add_option("--variants", o.variants,
                   "Comma-separated variants, each modifiers joined by '+': a switch of the table as its flag "
-                  "without dashes (no-shading, no-ert, no-ess, no-adaptive, no-ess-grid), a choice by name "
+                  "without dashes (each of the Render parameters below: no-shading, no-ess-grid, no-opacity-table, ...), a choice by name "
                   "(auto, central, precomputed), or all, plain, no-skip (no ess, adaptive, essGrid), paper (x n rule, "
-                  "no essGrid, central gradients), no-counters, no-balance (identity workgroup order), split-loop "
+                  "no essGrid, central gradients, opacity corrected per sample), no-counters, no-balance (identity workgroup order), split-loop "
                   "(search and composite in separate loops), row-lanes (8 invocations = a row of 8 pixels, not 4 x 2)")
       ->capture_default_str();
   cmd->add_option("--json", o.json_out, "Also write the figures as JSON");
@@ -80,9 +80,10 @@ Status apply_modifier(const std::string& m, Variant& v) {
   } else if (m == "no-skip") {
     p.ess = p.adaptive = p.ess_grid = false;
   } else if (m == "paper") {
-    // The paper's ray caster: x n skipping with backtracking, central differences.
+    // The paper's ray caster: x n skipping with backtracking, central
+    // differences, the opacity correction per sample.
     p.ess = p.adaptive = true;
-    p.ess_grid = false;
+    p.ess_grid = p.opacity_table = false;
     p.gradients = GradientSource::Central;
   } else if (m == "no-counters") {
     v.options.counters = false;

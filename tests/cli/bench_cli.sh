@@ -14,7 +14,7 @@ fail() { echo "FAIL: $*" >&2; exit 1; }
   --variants all,paper,no-ess-grid+central,no-skip+no-counters,split-loop,row-lanes --json "$tmp/b.json" --validate \
   >"$tmp/b.md"
 grep -q "^| paper | shading+ert+ess+adaptive+counters |" "$tmp/b.md" || fail "paper is not the paper's variant: $(cat "$tmp/b.md")"
-grep -q "^| no-ess-grid+central | shading+ert+ess+adaptive+counters |" "$tmp/b.md" || fail "modifiers do not combine"
+grep -q "^| no-ess-grid+central | shading+ert+ess+adaptive+opacityTable+counters |" "$tmp/b.md" || fail "modifiers do not combine"
 grep -q "^# memory: volume 0.0 MiB, precomputed gradients 0.1 MiB" "$tmp/b.md" || fail "memory line missing: $(head -5 "$tmp/b.md")"
 
 # The tables land between the markers and nowhere else.
