@@ -3,9 +3,11 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <optional>
 
 #include <nlohmann/json.hpp>
 
+#include "common/paraview_tf.hpp"
 #include "common/strict_json.hpp"
 
 namespace voltune {
@@ -166,7 +168,19 @@ Result<TransferFunction> transfer_function_from_json(const nlohmann::json& j,
 
 Result<TransferFunction> load_transfer_function(std::string_view preset_or_file) {
   if (presets().find(preset_or_file) != presets().end()) return preset_transfer_function(preset_or_file);
-  const std::string path(preset_or_file);
+  std::string path(preset_or_file);
+  std::optional<std::string_view> preset_name;  // FILE.json#Name: a ParaView preset by name
+  if (path_missing(path)) {
+    // The first '#' after which the part before names something (a path may hold '#' too).
+    for (auto hash = preset_or_file.find('#'); hash != std::string_view::npos;
+         hash = preset_or_file.find('#', hash + 1)) {
+      if (hash > 0 && !path_missing(std::string(preset_or_file.substr(0, hash)))) {
+        path = std::string(preset_or_file.substr(0, hash));
+        preset_name = preset_or_file.substr(hash + 1);
+        break;
+      }
+    }
+  }
   if (path_missing(path)) {
     auto preset = preset_transfer_function(preset_or_file);
     return make_error("transfer function '" + path + "' is neither a readable file nor a preset: " +
@@ -174,6 +188,12 @@ Result<TransferFunction> load_transfer_function(std::string_view preset_or_file)
   }
   auto j = read_json_file(path);  // directories, duplicate keys, deep nesting: errors
   if (!j) return j.error();
+  if (is_paraview_preset_json(*j)) return transfer_function_from_paraview_json(*j, path, preset_name);
+  if (preset_name) {
+    return make_error(path + ": '#" + std::string(*preset_name) +
+                      "' picks a preset of a ParaView preset file (a JSON array), and this is voltune's own "
+                      "transfer-function file");
+  }
   return transfer_function_from_json(*j, path);
 }
 

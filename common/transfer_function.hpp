@@ -44,7 +44,9 @@ Result<TransferFunction> preset_transfer_function(std::string_view name);
 // "rgba": [r, g, b, a]}, ...]}; `what` names the source in errors.
 Result<TransferFunction> transfer_function_from_json(const nlohmann::json& j,
                                                      const std::string& what);
-// A preset name or a path to a JSON file.
+// A preset name or a path to a JSON file: voltune's own (above) or a ParaView
+// preset file (common/paraview_tf.hpp), whose first preset is read, or the
+// one named after '#' in FILE.json#Name.
 Result<TransferFunction> load_transfer_function(std::string_view preset_or_file);
 // The preset that suits a volume spec when the user gave none.
 std::string default_preset_for(std::string_view volume_spec);

@@ -1,6 +1,7 @@
 // voltune-display: the display-node program. `render` draws one frame
 // headless, `bench` measures the effects, `serve` is the wall daemon;
-// `export-volume` writes a volume as raw + sidecar, `compare` scores two PNGs.
+// `export-volume` writes a volume as raw + sidecar, `compare` scores two PNGs,
+// `export-tf` writes a transfer function as a ParaView preset.
 #include <exception>
 #include <iostream>
 #include <new>
@@ -9,6 +10,7 @@
 
 #include "display/bench_command.hpp"
 #include "display/compare_command.hpp"
+#include "display/export_tf_command.hpp"
 #include "display/export_volume_command.hpp"
 #include "display/render_command.hpp"
 #include "display/serve_command.hpp"
@@ -26,6 +28,8 @@ int main(int argc, char** argv) {
   CLI::App* export_volume_cmd = voltune::add_export_volume_command(app, export_volume);
   voltune::CompareCommandOptions compare;
   CLI::App* compare_cmd = voltune::add_compare_command(app, compare);
+  voltune::ExportTfCommandOptions export_tf;
+  CLI::App* export_tf_cmd = voltune::add_export_tf_command(app, export_tf);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -42,6 +46,7 @@ int main(int argc, char** argv) {
     if (serve_cmd->parsed()) return voltune::run_serve_command(serve);
     if (export_volume_cmd->parsed()) return voltune::run_export_volume_command(export_volume);
     if (compare_cmd->parsed()) return voltune::run_compare_command(compare);
+    if (export_tf_cmd->parsed()) return voltune::run_export_tf_command(export_tf);
   } catch (const std::bad_alloc&) {
     std::cerr << "voltune-display: out of memory\n";
     return 1;

@@ -34,6 +34,9 @@ set_tests_properties(cli.export-compare PROPERTIES TIMEOUT 120 LABELS cli)
 add_test(NAME cli.bench COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/cli/bench_cli.sh"
          $<TARGET_FILE:voltune-display> "${PROJECT_SOURCE_DIR}")
 set_tests_properties(cli.bench PROPERTIES TIMEOUT 120 LABELS cli)
+add_test(NAME cli.export-tf COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/cli/export_tf_cli.sh"
+         $<TARGET_FILE:voltune-display>)
+set_tests_properties(cli.export-tf PROPERTIES TIMEOUT 120 LABELS cli)
 
 # The float64 CPU oracle (tests/oracle/) and the hard cases compared with it
 # on the Vulkan device (tests/robust/, tag [robust]).
@@ -104,7 +107,7 @@ set_tests_properties(wall.launch PROPERTIES TIMEOUT 300 LABELS wall)
 set(voltune_probe_sources
   common/camera.cpp common/jet_volume.cpp common/metaimage_loader.cpp common/nrrd_loader.cpp
   common/procedural_volumes.cpp common/raw_loader.cpp common/render_params.cpp common/strict_json.cpp
-  common/text_values.cpp common/transfer_function.cpp common/volume.cpp common/volume_detail.cpp
+  common/text_values.cpp common/transfer_function.cpp common/paraview_tf.cpp common/volume.cpp common/volume_detail.cpp
   common/volume_io.cpp common/wall_config.cpp head/wall/session_script.cpp head/study/sweep_views.cpp)
 list(TRANSFORM voltune_probe_sources PREPEND "${PROJECT_SOURCE_DIR}/")
 add_executable(probe_loaders probe/probe_loaders.cpp ${voltune_probe_sources})
