@@ -52,6 +52,7 @@ struct RenderParams {
   glm::dvec3 background{0.0, 0.0, 0.0};
   Lighting lighting;
   bool opacity_table = true;    // TF table baked for the step's opacity (no per-sample exp2/log2)
+  bool preintegrated = false;   // segments looked up pre-integrated over (front, back) values
 
   bool operator==(const RenderParams&) const = default;
   nlohmann::json to_json() const;
@@ -121,7 +122,7 @@ bool variant_has(std::string_view variant, std::string_view effect);
 
 // One row per parameter, in the order of the v1 formats (CSV columns, plot
 // axes). New parameters go at the end.
-inline constexpr std::array<ParamRow, 16> kRenderParamTable{{
+inline constexpr std::array<ParamRow, 17> kRenderParamTable{{
     {.key = "sampleDist", .label = "step length in voxels of the smallest spacing", .unit = "voxels",
      .kind = ParamKind::Number, .lo = 0.001, .hi = 1000.0, .gui_lo = 0.05, .gui_hi = 4.0, .gui_log = true,
      .reference = 0.5, .sweep = SweepUse::Range, .plot = PlotUse::Continuous, .plot_shown = true, .shader = ShaderPath::Uniform,
@@ -204,6 +205,11 @@ inline constexpr std::array<ParamRow, 16> kRenderParamTable{{
      .plot = PlotUse::Toggle, .shader = ShaderPath::SpecConstant,
      .get = [](const RenderParams& p, int) { return p.opacity_table ? 1.0 : 0.0; },
      .set = [](RenderParams& p, int, double v) { p.opacity_table = v != 0.0; }},
+    {.key = "preintegrated", .label = "pre-integrated transfer function: each segment from its front and back values",
+     .kind = ParamKind::Bool, .required = false, .absent = 0.0, .reference = 0.0, .sweep = SweepUse::Toggle,
+     .plot = PlotUse::Toggle, .shader = ShaderPath::SpecConstant,
+     .get = [](const RenderParams& p, int) { return p.preintegrated ? 1.0 : 0.0; },
+     .set = [](RenderParams& p, int, double v) { p.preintegrated = v != 0.0; }},
 }};
 
 constexpr std::span<const ParamRow> render_param_table() { return kRenderParamTable; }

@@ -15,6 +15,7 @@ inline constexpr std::uint32_t kCounters = 4;
 inline constexpr std::uint32_t kOutput = 5;
 inline constexpr std::uint32_t kOccupancy = 6;
 inline constexpr std::uint32_t kGradient = 7;
+inline constexpr std::uint32_t kPreintegration = 8;
 }  // namespace binding
 
 struct alignas(16) Float4 { float x = 0, y = 0, z = 0, w = 0; };
@@ -56,6 +57,8 @@ inline constexpr std::size_t kCounterSlotBytes = 64;
 
 
 inline constexpr std::uint32_t kTransferFunctionSize = 1024;
+// Entries per axis of the pre-integration table (kPreintSize in raycast.comp).
+inline constexpr std::uint32_t kPreintegrationSize = 256;
 inline constexpr std::uint32_t kWorkgroupSize = 8;  // 8 x 8 invocations in both passes
 
 }  // namespace voltune

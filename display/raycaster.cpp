@@ -14,6 +14,7 @@
 
 #include "display/counter_bounds.hpp"
 #include "display/gradient_volume.hpp"
+#include "common/preintegration.hpp"
 #include "common/gpu/check.hpp"
 
 namespace voltune {
@@ -28,6 +29,7 @@ constexpr vk::BindingDecl kBindings[] = {
     {binding::kCounters, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, "counters"},
     {binding::kOccupancy, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, "occupancy"},
     {binding::kGradient, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, "gradient"},
+    {binding::kPreintegration, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, "preintegration"},
     {binding::kOutput, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, "output"},
 };
 constexpr vk::BindingDecl kUpscaleBindings[] = {
@@ -107,6 +109,11 @@ RayCaster::RayCaster(vk::Device& device)
   const std::byte zero[4] = {};
   vk::upload_image(device, placeholder_image_, zero);
   raycast_.bind_image(binding::kGradient, placeholder_image_.view(), linear_sampler_.get());
+  placeholder_2d_ = vk::create_image(device, {VK_IMAGE_TYPE_2D, VK_FORMAT_R8G8B8A8_UNORM, {1, 1, 1},
+                                              VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT,
+                                              "raycaster.placeholder_preintegration"});
+  vk::upload_image(device, placeholder_2d_, zero);
+  raycast_.bind_image(binding::kPreintegration, placeholder_2d_.view(), linear_sampler_.get());
   brick_ranges_.bricks = {1, 1, 1};
   brick_ranges_.min = {0.0f};
   brick_ranges_.max = {1.0f};
@@ -237,8 +244,28 @@ void RayCaster::set_transfer_function(const TransferFunction& tf) {
                                          "transfer function " + tf.name});
   upload_tf_texels(1.0);
   raycast_.bind_image(binding::kTransferFunction, tf_image_.view(), linear_sampler_.get());
+  preint_length_ = -1.0;  // the pre-integration table follows on its next use
   tf_ = tf;
   upload_occupancy();
+}
+
+void RayCaster::ensure_preintegration(double sample_dist) {
+  if (preint_image_ && preint_length_ == sample_dist) return;
+  // Rebuilt when the step or the TF changes (set_transfer_function drops it);
+  // its host time counts into the frame that needed it.
+  const PreintegrationTable t = build_preintegration_table(*tf_, sample_dist, kPreintegrationSize);
+  device_.wait_idle();
+  if (!preint_image_) {
+    preint_image_ = vk::create_image(device_, {VK_IMAGE_TYPE_2D, VK_FORMAT_R32G32B32A32_SFLOAT,
+                                               {kPreintegrationSize, kPreintegrationSize, 1},
+                                               VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT,
+                                               "pre-integration " + tf_->name});
+    raycast_.bind_image(binding::kPreintegration, preint_image_.view(), linear_sampler_.get());
+  }
+  vk::upload_image(device_, preint_image_, std::as_bytes(std::span(t.texels)));
+  preint_length_ = sample_dist;
+  memory_.preintegration_bytes = t.texels.size() * sizeof(glm::vec4);
+  memory_.preintegration_build_ms = t.build_ms;
 }
 
 void RayCaster::upload_tf_texels(double alpha_exponent) {
@@ -376,6 +403,7 @@ Result<FrameResult> RayCaster::render(const Camera& camera, const TileView& view
   if (v.pregrad) ensure_gradients();  // once per volume; its time counts into this frame
   // The baked half follows the step (off: the shader reads the TF's own half).
   if (v.opacity_table && params.sample_dist != tf_alpha_exponent_) upload_tf_texels(params.sample_dist);
+  if (v.preintegrated) ensure_preintegration(params.sample_dist);
   const FrameUniforms u = make_uniforms(camera, view, params, result.grid, options);
   std::memcpy(uniforms_.mapped(), &u, sizeof(u));
   uniforms_.flush();

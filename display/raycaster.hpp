@@ -109,6 +109,8 @@ class RayCaster {
     std::size_t occupancy_bytes = 0;   // the occupancy grid
     std::size_t bricks = 0, empty_bricks = 0;  // under the current transfer function
     double gradient_build_ms = 0.0;    // host time to compute the gradients
+    std::size_t preintegration_bytes = 0;   // the pre-integration table, 0 until built
+    double preintegration_build_ms = 0.0;   // host time of its last build (per TF and sampleDist)
   };
   MemoryUse memory_use() const { return memory_; }
   // The most the precomputed gradients may take: a quarter of device memory.
@@ -121,6 +123,7 @@ class RayCaster {
   std::uint32_t row_stride(std::uint32_t groups_y) const;
   void upload_occupancy();
   void upload_tf_texels(double alpha_exponent);
+  void ensure_preintegration(double sample_dist);
   void ensure_gradients();
 
   vk::Device& device_;
@@ -133,6 +136,9 @@ class RayCaster {
   vk::Image tf_image_;
   vk::Image gradient_image_;   // built on the first frame that uses it
   vk::Image placeholder_image_;  // bound to unused texture slots (validation wants every slot written)
+  vk::Image placeholder_2d_;     // the same for the 2D slot
+  vk::Image preint_image_;       // the pre-integration table, built on the first frame that uses it
+  double preint_length_ = -1.0;  // the sampleDist it was built for (-1: stale)
   vk::Buffer occupancy_;
   BrickRanges brick_ranges_;
   std::vector<float> normalised_floats_;  // Float32 volumes: the texels as uploaded

@@ -18,6 +18,7 @@ std::string ShaderVariant::name() const {
   add(adaptive, "adaptive");
   add(ess_grid, "essGrid");
   add(opacity_table, "opacityTable");
+  add(preintegrated, "preintegrated");
   add(counters, "counters");
   return n.empty() ? "plain" : n;
 }
@@ -39,7 +40,9 @@ VariantChoice choose_variant(const RenderParams& params, const TransferFunction&
   v.adaptive = params.ess && params.adaptive;
   v.counters = context.counters;
   v.ess_grid = params.ess_grid;
-  v.opacity_table = params.opacity_table;
+  // Pre-integrated segments read their own table: the baked 1D one would go unused.
+  v.preintegrated = params.preintegrated;
+  v.opacity_table = params.opacity_table && !params.preintegrated;
   const bool fits = context.gradient_bytes > 0 && context.gradient_bytes <= context.gradient_budget;
   v.pregrad = params.shading && params.gradients != GradientSource::Central && fits;
   if (params.shading && params.gradients == GradientSource::Precomputed && !fits) {

@@ -24,6 +24,7 @@ struct ShaderVariant {
   bool ess_grid = true;  // occupancy-grid leaps
   bool pregrad = false;  // precomputed gradients (only with shading)
   bool opacity_table = true;  // the TF table holds alpha' for a whole segment
+  bool preintegrated = false;  // segments from the pre-integrated (front, back) table
   // e.g. "shading+pregrad+ert+ess+adaptive+essGrid+counters", or "plain" with none.
   std::string name() const;
   bool operator==(const ShaderVariant&) const = default;
@@ -65,6 +66,7 @@ inline constexpr SpecConstant<RaycastKey> kRaycastConstants[] = {
     {8, "kFootprint", [](const RaycastKey& k) { return k.footprint; }},
     {9, "kDirect", [](const RaycastKey& k) { return k.direct; }},
     {10, "kOpacityTable", [](const RaycastKey& k) { return k.variant.opacity_table; }},
+    {11, "kPreintegrated", [](const RaycastKey& k) { return k.variant.preintegrated; }},
 };
 inline constexpr SpecConstant<UpscaleKey> kUpscaleConstants[] = {
     {0, "kIdentity", [](const UpscaleKey& k) { return k.identity; }},

@@ -32,6 +32,12 @@ layout(constant_id = 9) const bool kDirect = false;   // image factor 1, no blen
 // no exp2/log2 per sample. Off: the second half (the TF's alpha), corrected
 // per sample.
 layout(constant_id = 10) const bool kOpacityTable = true;
+// Pre-integrated segments (Engel et al. 2001): segment s runs from the value
+// at its start to the value at its end, looked up in a 2D table of whole
+// segments (common/preintegration.hpp); shaded with the mean of its ends'
+// gradients (precomputed) or the gradient at its middle (central).
+layout(constant_id = 11) const bool kPreintegrated = false;
+const float kPreintSize = 256.0;  // kPreintegrationSize (display/raycast_interface.hpp)
 
 layout(set = 0, binding = BINDING_VOLUME) uniform sampler3D volume_tex;
 layout(set = 0, binding = BINDING_TF) uniform sampler1D tf_tex;
@@ -43,6 +49,8 @@ layout(std430, set = 0, binding = BINDING_OUTPUT) writeonly buffer Output { uint
 layout(std430, set = 0, binding = BINDING_OCCUPANCY) readonly buffer Occupancy { uint brick_distance[]; };
 // rgb: central differences at the voxels, a: the value (display/gradient_volume.hpp).
 layout(set = 0, binding = BINDING_GRADIENT) uniform sampler3D gradient_tex;
+// rgb: the segment's opacity-weighted mean colour, a: its opacity; x = front, y = back value.
+layout(set = 0, binding = BINDING_PREINT) uniform sampler2D preint_tex;
 
 float normalised_value(vec3 tc) {
   return clamp(texture(volume_tex, tc).r * frame.value_map.x + frame.value_map.y, 0.0, 1.0);
@@ -57,6 +65,20 @@ vec4 tf_table(float v, float first) {
 
 vec4 transfer(float v) {
   return tf_table(v, kOpacityTable ? 0.0 : frame.value_map.z);
+}
+
+vec4 preintegrated(float front, float back) {
+  return texture(preint_tex, (vec2(front, back) * (kPreintSize - 1.0) + 0.5) / kPreintSize);
+}
+
+// The normalised value at tc, and with kPregrad the packed texel it came from.
+float value_at(vec3 tc, out vec4 packed) {
+  if (kPregrad) {
+    packed = texture(gradient_tex, tc);
+    return clamp(packed.a * frame.value_map.x + frame.value_map.y, 0.0, 1.0);
+  }
+  packed = vec4(0.0);
+  return normalised_value(tc);
 }
 
 vec3 gradient(vec3 tc) {
@@ -166,21 +188,36 @@ void main() {
         float tail_before = 0.0, tail_a = 0.0, tail_v = 0.0;
         vec3 tail_c = vec3(0.0);
         float v = 0.0;
+        // kPreintegrated: the value (and packed texel) at the start of
+        // segment front_seg -- the end of the one before, when the ray walks.
+        uint front_seg = 0xffffffffu;
+        float front_v = 0.0;
+        vec4 front_packed = vec4(0.0), seg_front_packed = vec4(0.0);
         while (s < n) {
           bool found = false;
           while (s < n) {
             ++iterations;
             const float seg_start = float(s) * step;
             seg_len = (s + 1u == n) ? max(len - seg_start, 0.0) : step;
-            const float t = t0 + seg_start + 0.5 * seg_len;
+            // The fetch: the segment's middle, or with kPreintegrated its end.
+            const float t = t0 + seg_start + (kPreintegrated ? seg_len : 0.5 * seg_len);
             tc = (origin + t * dir - frame.box_min.xyz) * frame.inv_extent.xyz;
-            if (kPregrad) {
-              packed = texture(gradient_tex, tc);
-              v = clamp(packed.a * frame.value_map.x + frame.value_map.y, 0.0, 1.0);
+            v = value_at(tc, packed);
+            if (kPreintegrated) {
+              if (front_seg != s) {
+                front_v = value_at((origin + (t0 + seg_start) * dir - frame.box_min.xyz) * frame.inv_extent.xyz,
+                                   front_packed);
+              }
+              tf = preintegrated(front_v, v);
+              seg_front_packed = front_packed;
+              front_seg = s + 1u;
+              front_v = v;
+              front_packed = packed;
+              // Gradients at the middle (central differences below).
+              tc = (origin + (t0 + seg_start + 0.5 * seg_len) * dir - frame.box_min.xyz) * frame.inv_extent.xyz;
             } else {
-              v = normalised_value(tc);
+              tf = transfer(v);
             }
-            tf = transfer(v);
             ++samples;
             if (tf.a > 0.0) {
               if (kEss && kAdaptive && skipped) {
@@ -219,7 +256,8 @@ void main() {
                 const vec3 te = max((lo - q_origin) * q_inv, (hi - q_origin) * q_inv);
                 const float t_exit = min(te.x, min(te.y, te.z));
                 // The first segment whose midpoint is past the exit.
-                const float after = ceil((t_exit - t0) / step - 0.5);
+                // Pre-integrated: the first segment that ends past the exit.
+                const float after = ceil((t_exit - t0) / step - (kPreintegrated ? 1.0 : 0.5));
                 const uint leap = after >= float(n) ? n : max(s + 1u, uint(max(after, 0.0)));
                 if (leap >= next) {
                   next = leap;
@@ -234,14 +272,17 @@ void main() {
           if (found) {
             ++non_empty;
             // alpha' = 1 - (1 - alpha)^(seg_len / reference step); exact for alpha = 1.
-            const float a = kOpacityTable ? tf.a : (tf.a >= 1.0 ? 1.0 : 1.0 - exp2(log2(1.0 - tf.a) * seg_len * frame.march.y));
+            const float a = (kOpacityTable || kPreintegrated)
+                                ? tf.a
+                                : (tf.a >= 1.0 ? 1.0 : 1.0 - exp2(log2(1.0 - tf.a) * seg_len * frame.march.y));
             vec3 c = tf.rgb;
             if (kShading) {
-              const vec3 g = kPregrad ? (packed.rgb * frame.gradient_map.x + frame.gradient_map.y) * frame.grad_scale.xyz
+              const vec3 pg = kPreintegrated ? 0.5 * (packed.rgb + seg_front_packed.rgb) : packed.rgb;
+              const vec3 g = kPregrad ? (pg * frame.gradient_map.x + frame.gradient_map.y) * frame.grad_scale.xyz
                                       : gradient(tc);
               c = shade(c, g, dir);
             }
-            if (kOpacityTable) {
+            if (kOpacityTable || kPreintegrated) {
               tail_composited = s + 1u == n;
               tail_before = opacity;
               tail_a = a;
@@ -266,11 +307,13 @@ void main() {
         // such a frame instead of showing a silently truncated image.
         cut = !stopped && s < n;
         const float tail_len = max(len - float(n - 1u) * step, 0.0);  // as seg_len of segment n - 1
-        if (kOpacityTable && tail_composited && tail_len < step) {
+        if ((kOpacityTable || kPreintegrated) && tail_composited && tail_len < step) {
           // The last segment is shorter than the table's: its exact opacity
-          // from the TF's own alpha (the baked one may have rounded to 1). Once per ray.
-          const float raw = tf_table(tail_v, frame.value_map.z).a;
-          const float exact = raw >= 1.0 ? 1.0 : 1.0 - exp2(log2(1.0 - raw) * tail_len * frame.march.y);
+          // from the TF's own alpha (the baked one may have rounded to 1), or
+          // the pre-integrated one's share of its length. Once per ray.
+          const float raw = kPreintegrated ? tail_a : tf_table(tail_v, frame.value_map.z).a;
+          const float e = kPreintegrated ? tail_len / step : tail_len * frame.march.y;
+          const float exact = raw >= 1.0 ? 1.0 : 1.0 - exp2(log2(1.0 - raw) * e);
           colour += (1.0 - tail_before) * (exact - tail_a) * tail_c;
           opacity = tail_before + (1.0 - tail_before) * exact;
         }

@@ -12,6 +12,7 @@
 #define BINDING_OUTPUT 5
 #define BINDING_OCCUPANCY 6
 #define BINDING_GRADIENT 7
+#define BINDING_PREINT 8
 
 layout(std140, set = 0, binding = BINDING_FRAME) uniform Frame {
   vec4 eye;           // xyz: camera position (world)

@@ -92,7 +92,7 @@ TEST_CASE("Record v1 files export to the CSV they exported to then", "[common.re
   REQUIRE(read.ok());
   const std::string out = (std::filesystem::temp_directory_path() / "voltune_fixture.csv").string();
   REQUIRE(write_csv(out, read->records).ok());
-  check_v1_prefix(slurp(out), slurp(kFixtures + "/wall-session.csv"), ",params.opacityTable");
-  CHECK(slurp(out).find(",false\n") != std::string::npos);  // the v1 frames' opacityTable
+  check_v1_prefix(slurp(out), slurp(kFixtures + "/wall-session.csv"), ",params.opacityTable,params.preintegrated");
+  CHECK(slurp(out).find(",false,false\n") != std::string::npos);  // the v1 frames' opacityTable, preintegrated
   std::filesystem::remove(out);
 }

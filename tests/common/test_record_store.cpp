@@ -254,7 +254,7 @@ TEST_CASE("CSV columns cover every field once", "[common.record]") {
   const auto v1_end = std::find(columns.begin(), columns.end(), "time_ms_max");
   REQUIRE(v1_end != columns.end());
   CHECK(std::all_of(v1_end + 1, columns.end(), [](const std::string& c) { return c.rfind("params.", 0) == 0; }));
-  CHECK(columns.back() == "params.opacityTable");
+  CHECK(columns.back() == "params.preintegrated");
   // One column per leaf of the JSON, less the constant clock; the notes are one cell.
   json flat = to_json(populated());
   flat.erase("clock");

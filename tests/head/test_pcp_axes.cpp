@@ -29,7 +29,7 @@ TEST_CASE("axis table covers every axis once, in id order", "[head.pcp]") {
     keys.insert(std::string(defs[i].key));
   }
   CHECK(keys.size() == kAxisCount);
-  CHECK(kAxisCount == 25);  // 12 metrics, 11 parameters, frame, node
+  CHECK(kAxisCount == 26);  // 12 metrics, 12 parameters, frame, node
   CHECK(axis_by_key("essGrid") == param_axis("essGrid"));
   CHECK(axis_by_key("pregrad") == param_axis("pregrad"));
   CHECK(axis_by_key("time_ms") == AxisId::TimeMs);

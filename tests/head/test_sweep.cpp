@@ -153,7 +153,7 @@ TEST_CASE("sweep grid: toggles and settings in setting order", "[head.sweep]") {
   CHECK(parse_toggles("", "--toggle")->empty());
   CHECK(parse_toggles("ert,ert", "--toggle").error().message == "--toggle: 'ert' is listed twice");
   CHECK(parse_toggles("ert,gamma", "--toggle").error().message ==
-        "--toggle: unknown toggle 'gamma' (ert, ess, adaptive, shading, essGrid, pregrad, opacityTable)");
+        "--toggle: unknown toggle 'gamma' (ert, ess, adaptive, shading, essGrid, pregrad, opacityTable, preintegrated)");
 
   RenderParams base;  // ert, ess, adaptive, shading on
   auto settings = grid_settings({{0.5, 1.0}, {1.0, 2.0, 4.0}, *t}, base);
@@ -169,7 +169,7 @@ TEST_CASE("sweep grid: toggles and settings in setting order", "[head.sweep]") {
   CHECK(knobs((*settings)[6]) == std::tuple(0.5, 1.0, false, true, true, true));
   CHECK(knobs((*settings)[12]) == std::tuple(0.5, 1.0, true, true, true, false));
   CHECK(knobs((*settings)[23]) == std::tuple(1.0, 4.0, false, true, true, false));
-  CHECK(params_label((*settings)[23]) == "sampleDist=1 imageFactor=4 -ert ess adaptive -shading essGrid pregrad opacityTable");
+  CHECK(params_label((*settings)[23]) == "sampleDist=1 imageFactor=4 -ert ess adaptive -shading essGrid pregrad opacityTable -preintegrated");
 
   CHECK(grid_settings({{0.5}, {0.5}, {}}, base).error().message.find("--image-factor: imageFactor = 0.5") == 0);
   CHECK(grid_settings({{0.0001}, {1}, {}}, base).error().message.find("--sample-dist: sampleDist") == 0);
@@ -420,7 +420,7 @@ TEST_CASE("sweep table: medians, relPerf, fronts, the multiplicative check, the 
   CHECK_FALSE(table.rows[9].pareto_psnr);
 
   const std::string md = table_markdown(plan, table);
-  CHECK(md.find("| side | 1 | 0.5 | 2 | ert ess adaptive shading essGrid pregrad opacityTable | 2 | 100.00 |") != std::string::npos);
+  CHECK(md.find("| side | 1 | 0.5 | 2 | ert ess adaptive shading essGrid pregrad opacityTable -preintegrated | 2 | 100.00 |") != std::string::npos);
   CHECK(md.find("| oblique | ref |") != std::string::npos);
   CHECK(md.find("median |error| 0.0 %") != std::string::npos);
   const auto dir = temp_dir("table");

@@ -44,14 +44,14 @@ TEST_CASE("A sweep's v1 records give the same sweep.csv", "[head.sweep]") {
   const Table table = make_table(*plan, have);
   const std::string out = (std::filesystem::temp_directory_path() / "voltune_sweep_fixture.csv").string();
   REQUIRE(write_table_csv(out, *plan, table).ok());
-  // Column for column, then the toggles added since (opacityTable: 0, as
-  // those frames rendered).
+  // Column for column, then the toggles added since (opacityTable and
+  // preintegrated: 0, as those frames rendered).
   std::stringstream now(slurp(out)), then(slurp(kFixtures + "/sweep.csv"));
   std::string a, b;
   std::size_t lines = 0;
   for (; std::getline(then, b); ++lines) {
     REQUIRE(std::getline(now, a));
-    CHECK(a == b + (lines == 0 ? ",opacityTable" : ",0"));
+    CHECK(a == b + (lines == 0 ? ",opacityTable,preintegrated" : ",0,0"));
   }
   CHECK_FALSE(std::getline(now, a));
   CHECK(lines > 1);

@@ -1,6 +1,8 @@
 // The oracle's per-sample and per-ray steps (see oracle.hpp, docs/oracle.md).
 #include "tests/oracle/oracle.hpp"
 
+#include "common/preintegration.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -79,12 +81,19 @@ double sample_volume(const Volume& volume, const glm::dvec3& tc) {
   return std::clamp(value * volume.normalise_scale() + volume.normalise_bias(), 0.0, 1.0);
 }
 
-TransferLookup::TransferLookup(const TransferFunction& tf, const OracleOptions& options) : tf_(&tf) {
+TransferLookup::TransferLookup(const TransferFunction& tf, const OracleOptions& options, double preintegration_length)
+    : tf_(&tf), preint_length_(preintegration_length) {
   if (options.use_table) {
     const std::size_t n = std::max<std::uint32_t>(options.table_size, 2);
     for (const glm::vec4& e : tf.bake(n)) table_.emplace_back(e);
+    if (preintegration_length > 0.0) {
+      const PreintegrationTable t = build_preintegration_table(tf, preintegration_length, 256, 1);
+      preint_size_ = t.size;
+      for (const glm::vec4& e : t.texels) preint_.emplace_back(e);
+    }
   }
 }
+
 
 namespace {
 
@@ -120,6 +129,20 @@ double TransferLookup::baked_alpha(double value, double exponent) const {
   const TableSpot t = table_spot(value, table_.size());
   const double a0 = baked_entry(table_[t.i0].a, exponent), a1 = baked_entry(table_[t.i1].a, exponent);
   return a0 + (a1 - a0) * t.w;
+}
+
+glm::dvec4 TransferLookup::segment(double front, double back, double length) const {
+  if (preint_.empty()) {
+    // Sub-steps well below the GPU table's 1/256 and the TF's 1/1024 of value.
+    const auto k = static_cast<std::uint32_t>(64.0 + std::ceil(std::abs(back - front) * 8192.0));
+    return preintegrate_segment([this](double v) { return tf_->evaluate(v); }, front, back, length, k);
+  }
+  const TableSpot x = table_spot(front, preint_size_), y = table_spot(back, preint_size_);
+  const auto at = [&](std::size_t i, std::size_t j) { return preint_[j * preint_size_ + i]; };
+  glm::dvec4 c = (at(x.i0, y.i0) * (1.0 - x.w) + at(x.i1, y.i0) * x.w) * (1.0 - y.w) +
+                 (at(x.i0, y.i1) * (1.0 - x.w) + at(x.i1, y.i1) * x.w) * y.w;
+  if (length < preint_length_ && c.a < 1.0) c.a = 1.0 - std::pow(1.0 - c.a, length / preint_length_);
+  return c;
 }
 
 double correct_opacity(double alpha, double segment, double reference) {
@@ -248,8 +271,11 @@ OracleRay march(const Volume& volume, const TransferLookup& tf, const Ray& ray, 
     const double seg_len = s + 1 == n ? length - seg_start : step;
     const double t = r.t0 + seg_start + 0.5 * seg_len;
     const glm::dvec3 tc = (ray.origin + t * ray.direction - box.min) / extent;
-    const double v = sample_volume(volume, tc);
-    const glm::dvec4 rgba = tf(v);
+    const auto value_at = [&](double at) { return sample_volume(volume, (ray.origin + at * ray.direction - box.min) / extent); };
+    // Pre-integrated: the segment from the value at its start to the value at its end.
+    const double v = params.preintegrated ? value_at(r.t0 + seg_start + seg_len) : sample_volume(volume, tc);
+    const glm::dvec4 rgba =
+        params.preintegrated ? tf.segment(value_at(r.t0 + seg_start), v, seg_len / ref_step) : tf(v);
     ++r.samples;
     if (rgba.a > 0.0) {
       if (ess && opt.adaptive && skipped) {
@@ -262,8 +288,9 @@ OracleRay march(const Volume& volume, const TransferLookup& tf, const Ray& ray, 
       // With the GPU's opacity table a whole segment reads the baked alpha; a
       // shorter last one (and every segment without it) the exact formula.
       const bool whole = !(s + 1 == n && seg_len < step);
-      const double alpha = baked && whole ? tf.baked_alpha(v, params.sample_dist)
-                                          : correct_opacity(rgba.a, seg_len, ref_step);
+      const double alpha = params.preintegrated   ? rgba.a
+                           : baked && whole ? tf.baked_alpha(v, params.sample_dist)
+                                            : correct_opacity(rgba.a, seg_len, ref_step);
       glm::dvec3 c(rgba);
       if (params.shading) c = shade(c, gradient(volume, tc), ray.direction, params.lighting, flat);
       composite(r.acc, c, alpha);
@@ -306,7 +333,7 @@ Ray lowres_ray(const Camera& camera, std::uint32_t wall_width, std::uint32_t wal
 
 OracleRay trace_ray(const Volume& volume, const TransferFunction& tf, const Camera& camera, const TileView& view,
                     const RenderParams& params, std::uint32_t kx, std::uint32_t ky, const OracleOptions& options) {
-  const TransferLookup lookup(tf, options);
+  const TransferLookup lookup(tf, options, params.preintegrated ? params.sample_dist : 0.0);
   return march(volume, lookup, lowres_ray(camera, view.wall_width, view.wall_height, params.image_factor, kx, ky),
                params, options.optimisations);
 }

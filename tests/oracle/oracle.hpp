@@ -72,8 +72,16 @@ double sample_volume(const Volume& volume, const glm::dvec3& tc);
 // The transfer function as the oracle evaluates it (see OracleOptions).
 class TransferLookup {
  public:
-  TransferLookup(const TransferFunction& tf, const OracleOptions& options);
+  // preintegration_length > 0 (sampleDist, with RenderParams::preintegrated):
+  // segments are pre-integrated, from the GPU's table with use_table, else
+  // exactly (finely sub-stepped in float64).
+  TransferLookup(const TransferFunction& tf, const OracleOptions& options, double preintegration_length = 0.0);
   glm::dvec4 operator()(double value) const;
+  // A pre-integrated segment of `length` reference steps from value `front`
+  // to `back` (colour: its opacity-weighted mean; alpha: its opacity). Table:
+  // bilinear in the GPU's table, a shorter last segment with its share
+  // 1 - (1 - a)^(length / table length), as the shader does.
+  glm::dvec4 segment(double front, double back, double length) const;
   bool uses_table() const { return !table_.empty(); }
   // The GPU's whole-segment alpha with the opacity table
   // (RenderParams::opacity_table; needs the table): each entry's alpha baked
@@ -84,6 +92,9 @@ class TransferLookup {
  private:
   const TransferFunction* tf_;
   std::vector<glm::dvec4> table_;  // empty: exact evaluation
+  std::vector<glm::dvec4> preint_;  // the GPU's pre-integration table (use_table)
+  std::uint32_t preint_size_ = 0;
+  double preint_length_ = 0.0;
 };
 
 // alpha' = 1 - (1 - alpha)^(segment / reference); alpha >= 1 gives exactly 1.

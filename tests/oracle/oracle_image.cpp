@@ -13,7 +13,7 @@ OracleLowRes march_grid(const Volume& volume, const TransferFunction& tf, const 
   OracleLowRes out;
   out.grid = low_res_grid(view, params.image_factor);
   const LowResGrid& g = out.grid;
-  const TransferLookup lookup(tf, options);
+  const TransferLookup lookup(tf, options, params.preintegrated ? params.sample_dist : 0.0);
   const std::size_t count = std::size_t{g.width} * g.height;
   out.samples.assign(count, glm::dvec4(0.0));
   std::vector<OracleRay> rays(count);

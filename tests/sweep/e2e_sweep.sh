@@ -71,7 +71,7 @@ tune() { "$head_bin" tune --wall "$work/wall.json" --views "$work/views.json" --
            --image-factor 1,2 --frames 1 --out "$work/tune" --local "$@"; }
 tune --budget-ms 100000 > "$work/tune.log" 2>&1 || { cat "$work/tune.log"; fail "tune exited $?"; }
 cat "$work/tune.log"
-grep -q '^choice: sampleDist=0.5 imageFactor=1 ert ess adaptive shading essGrid pregrad opacityTable  (verified' "$work/tune.log" || fail "tune choice"
+grep -q '^choice: sampleDist=0.5 imageFactor=1 ert ess adaptive shading essGrid pregrad opacityTable -preintegrated  (verified' "$work/tune.log" || fail "tune choice"
 grep -q 'required speedup' "$work/tune.log" || fail "required speedup"
 grep -q 'search cost: .* the full grid: 10 measurements' "$work/tune.log" || fail "search cost"
 [ -s "$work/tune/tune.json" ] || fail "tune.json"
