@@ -157,14 +157,32 @@ bool looks_procedural(std::string_view spec) {
   return !std::filesystem::exists(std::filesystem::path(std::string(spec)), ec);
 }
 
-Result<Volume> load_file(const std::string& path, const RawOptions& raw) {
+// "PATH.vti#NAME" with no such file: PATH.vti and its array NAME.
+bool split_vti_array(const std::string& spec, std::string& path, VtiOptions& vti) {
+  const auto hash = spec.rfind('#');
+  if (hash == std::string::npos || hash + 1 == spec.size()) return false;
+  if (lower_extension(spec.substr(0, hash)) != ".vti") return false;
+  std::error_code ec;
+  if (std::filesystem::exists(std::filesystem::path(spec), ec)) return false;
+  path = spec.substr(0, hash);
+  vti.array = spec.substr(hash + 1);
+  return true;
+}
+
+Result<Volume> load_file(const std::string& spec, const RawOptions& raw) {
+  std::string path = spec;
+  VtiOptions vti;
+  const bool named_array = split_vti_array(spec, path, vti);
   const std::string ext = lower_extension(path);
   Result<Volume> result = [&]() -> Result<Volume> {
     if (ext == ".nrrd" || ext == ".nhdr") return load_nrrd(path);
     if (ext == ".mhd" || ext == ".mha") return load_metaimage(path);
+    if (ext == ".vti") return load_vti(path, vti);
     return load_raw(path, raw);
   }();
-  if (result) result->description = std::filesystem::path(path).filename().string();
+  if (result) {
+    result->description = std::filesystem::path(path).filename().string() + (named_array ? "#" + vti.array : "");
+  }
   return result;
 }
 

@@ -36,6 +36,17 @@ struct RawOptions {
 // Procedural volumes are uint8 with value range 0..255 (normalised = signal).
 //   PATH.nrrd|.nhdr NRRD (raw/gzip, detached and multi-file data), via Teem
 //   PATH.mhd|.mha   MetaImage (raw or zlib-compressed data)
+//   PATH.vti        VTK XML image data (vtkXMLImageDataWriter): inline ASCII or
+//                   base64, appended raw or base64, zlib blocks, UInt32/UInt64
+//                   headers, either byte order, one Piece; the PointData array
+//                   named by Scalars=, else the first one
+//   PATH.vti#NAME   the same file's PointData array NAME (a file of that whole
+//                   name, if there is one, is loaded instead)
+//                   Single-component arrays only. Int8 becomes int16; wider
+//                   integers the narrowest of uint8, uint16, int16 that holds
+//                   their values, else float32; Float64 becomes float32.
+//                   Spacing is kept; Origin and Direction are not (Volume has
+//                   no origin: voxel centres sit at (i + 0.5) * spacing).
 //   PATH (other)    raw voxels described by RawOptions or a sidecar PATH.json
 // Float volumes with NaN or Inf voxels are rejected (the message gives the
 // first bad voxel and the count). The result's dims are each >= 1.
@@ -48,6 +59,13 @@ Result<Volume> make_procedural_volume(std::string_view spec, unsigned threads = 
 Result<Volume> load_raw(const std::string& path, const RawOptions& raw);
 Result<Volume> load_nrrd(const std::string& path);
 Result<Volume> load_metaimage(const std::string& path);
+
+// Options for .vti files: `array` names the PointData array to load (empty:
+// the active scalars, else the first array).
+struct VtiOptions {
+  std::string array;
+};
+Result<Volume> load_vti(const std::string& path, const VtiOptions& options = {});
 
 // Build a Volume from source voxels of any supported type (x fastest):
 // converts int16 to offset uint16, computes value_min/value_max, rejects

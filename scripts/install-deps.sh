@@ -10,7 +10,7 @@ packages=(
   libglfw3-dev libglm-dev
   libzmq3-dev cppzmq-dev
   nlohmann-json3-dev catch2 libcli11-dev
-  libteem-dev zlib1g-dev libstb-dev libpng-dev
+  libteem-dev zlib1g-dev libstb-dev libpng-dev libpugixml-dev
   libimgui-dev xvfb xauth
   python3-numpy python3-matplotlib
 )

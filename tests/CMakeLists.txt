@@ -105,10 +105,11 @@ set_tests_properties(wall.launch PROPERTIES TIMEOUT 300 LABELS wall)
 # every format (tests/probe/, docs/robustness.md "Bad files"). A separate
 # target, so the normal build stays as it is; about a minute to compile.
 set(voltune_probe_sources
-  common/camera.cpp common/jet_volume.cpp common/metaimage_loader.cpp common/nrrd_loader.cpp
+  common/base64.cpp common/camera.cpp common/jet_volume.cpp common/metaimage_loader.cpp common/nrrd_loader.cpp
   common/procedural_volumes.cpp common/raw_loader.cpp common/render_params.cpp common/strict_json.cpp
   common/text_values.cpp common/transfer_function.cpp common/paraview_tf.cpp common/volume.cpp common/volume_detail.cpp
-  common/volume_io.cpp common/wall_config.cpp head/wall/session_script.cpp head/study/sweep_views.cpp)
+  common/volume_io.cpp common/vti_loader.cpp common/wall_config.cpp head/wall/session_script.cpp
+  head/study/sweep_views.cpp)
 list(TRANSFORM voltune_probe_sources PREPEND "${PROJECT_SOURCE_DIR}/")
 add_executable(probe_loaders probe/probe_loaders.cpp ${voltune_probe_sources})
 target_include_directories(probe_loaders PRIVATE "${PROJECT_SOURCE_DIR}")
@@ -119,8 +120,9 @@ target_compile_definitions(probe_loaders PRIVATE GLM_ENABLE_EXPERIMENTAL VOLTUNE
 target_compile_options(probe_loaders PRIVATE -O1 -g1 -UNDEBUG -fno-omit-frame-pointer
   -fsanitize=address,undefined -fno-sanitize-recover=all)
 target_link_options(probe_loaders PRIVATE -fsanitize=address,undefined)
+find_package(pugixml 1.11 REQUIRED CONFIG)  # vti_loader.cpp (common/CMakeLists.txt finds it for voltune_common)
 target_link_libraries(probe_loaders PRIVATE voltune_catch_main voltune_warnings glm::glm
-  nlohmann_json::nlohmann_json ZLIB::ZLIB Threads::Threads ${TEEM_LIBRARY})
+  nlohmann_json::nlohmann_json ZLIB::ZLIB Threads::Threads ${TEEM_LIBRARY} pugixml::pugixml)
 add_test(NAME probe.loaders COMMAND probe_loaders)
 set_tests_properties(probe.loaders PROPERTIES TIMEOUT 120 LABELS probe ENVIRONMENT
   "ASAN_OPTIONS=halt_on_error=1:abort_on_error=1:detect_leaks=1:max_allocation_size_mb=256:quarantine_size_mb=16;UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1")

@@ -18,6 +18,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <initializer_list>
 #include <optional>
 #include <string>
 #include <utility>
@@ -110,6 +111,42 @@ inline std::string mha(const std::string& type, const std::string& dims, const s
 }
 
 inline std::string nrrd(const std::string& fields) { return "NRRD0004\ndimension: 3\n" + fields; }
+
+// A .vti file as vtkXMLImageDataWriter lays it out: `file_attrs` on
+// <VTKFile> (header_type, compressor, ...), one Piece of `extent`, the
+// DataArray elements `arrays` in PointData (Scalars="a"), and `appended`
+// (raw bytes after the '_') when not empty.
+inline std::string vti(const std::string& file_attrs, const std::string& extent, const std::string& arrays,
+                       const std::string& appended = "") {
+  return "<?xml version=\"1.0\"?>\n<VTKFile type=\"ImageData\" version=\"1.0\" byte_order=\"LittleEndian\" " +
+         file_attrs + ">\n <ImageData WholeExtent=\"" + extent + "\" Origin=\"0 0 0\" Spacing=\"1 1 1\">\n  <Piece Extent=\"" +
+         extent + "\">\n   <PointData Scalars=\"a\">\n" + arrays + "   </PointData>\n  </Piece>\n </ImageData>\n" +
+         (appended.empty() ? "" : " <AppendedData encoding=\"raw\">\n  _" + appended + "\n </AppendedData>\n") + "</VTKFile>\n";
+}
+
+inline std::string vti_array(const std::string& type, const std::string& format, const std::string& extra = "",
+                             const std::string& text = "") {
+  return "    <DataArray type=\"" + type + "\" Name=\"a\" format=\"" + format + "\" " + extra + ">" + text +
+         "</DataArray>\n";
+}
+
+// Little-endian header words (UInt32, or UInt64 with bytes = 8).
+inline std::string le_words(std::initializer_list<std::uint64_t> words, std::size_t bytes = 4) {
+  std::string out;
+  for (const std::uint64_t w : words) {
+    for (std::size_t b = 0; b < bytes; ++b) out.push_back(static_cast<char>((w >> (8 * b)) & 0xff));
+  }
+  return out;
+}
+
+inline std::string zlib_bytes(const std::string& data) {
+  uLongf size = compressBound(static_cast<uLong>(data.size()));
+  std::string out(size, '\0');
+  compress2(reinterpret_cast<Bytef*>(out.data()), &size, reinterpret_cast<const Bytef*>(data.data()),
+            static_cast<uLong>(data.size()), 9);
+  out.resize(size);
+  return out;
+}
 
 inline const std::string& deep_brackets() {
   static const std::string text(100000, '[');  // issue 12: SIGSEGV in the error excerpt
@@ -279,6 +316,95 @@ inline std::vector<Probe> volume_probes() {
   p.push_back({"not a NRRD at all", "a.nrrd", "not a NRRD file",
                [](const fs::path& dir) { write_text(dir / "a.nrrd", "1 2 3 4\n5 6 7 8\n"); },
                [](const std::string& f) { return volume(f); }});
+
+  // VTK XML image data (.vti).
+  const auto load = [](const std::string& f) { return volume(f); };
+  const auto vti_file = [](std::string text) {
+    return [text = std::move(text)](const fs::path& dir) { write_text(dir / "a.vti", text); };
+  };
+  const auto appended_u8 = [](const std::string& extent, const std::string& data) {
+    return vti("header_type=\"UInt32\"", extent, vti_array("UInt8", "appended", "offset=\"0\""), data);
+  };
+  const auto zlib_u8 = [](const std::string& extent, const std::string& data) {
+    return vti("header_type=\"UInt32\" compressor=\"vtkZLibDataCompressor\"", extent,
+               vti_array("UInt8", "appended", "offset=\"0\""), data);
+  };
+  const std::string abc = le_words({3}) + "abc";
+  p.push_back({"vti extent of 2^40 voxels, 3 bytes of data", "a.vti", "DataArray 'a': 3 values, extent needs 1099511627776",
+               vti_file(appended_u8("0 1048575 0 1048575 0 0", abc)), load});
+  p.push_back({"vti extent of 2^40 voxels, ascii", "a.vti", "3 values, extent needs 1099511627776",
+               vti_file(vti("", "0 1048575 0 1048575 0 0", vti_array("UInt8", "ascii", "", "1 2 3"))), load});
+  p.push_back({"vti extent 4294967296 points along x", "a.vti", "4294967296 points along x",
+               vti_file(appended_u8("0 4294967295 0 0 0 0", abc)), load});
+  p.push_back({"vti extent of 2^63 points (int64 limits)", "a.vti", "points along x",
+               vti_file(appended_u8("-9223372036854775808 9223372036854775807 0 0 0 0", abc)), load});
+  p.push_back({"vti extent 2^21 x 2^21 x 2^21 Float64 (overflow)", "a.vti", "overflow",
+               vti_file(vti("", "0 2097151 0 2097151 0 2097151", vti_array("Float64", "ascii", "", "1"))), load});
+  p.push_back({"vti inverted extent", "a.vti", "an inverted extent", vti_file(appended_u8("0 2 5 0 0 0", abc)), load});
+  p.push_back({"vti extent 1e300", "a.vti", "'1e300' is not a whole number", vti_file(appended_u8("0 1e300 0 0 0 0", abc)), load});
+  p.push_back({"vti uncompressed size 2^32-1, 3 bytes", "a.vti", "4294967295 values, extent needs 3",
+               vti_file(appended_u8("0 2 0 0 0 0", le_words({0xffffffffu}) + "abc")), load});
+  p.push_back({"vti UInt64 uncompressed size 2^64-1", "a.vti", "18446744073709551615 values, extent needs 3",
+               vti_file(vti("header_type=\"UInt64\"", "0 2 0 0 0 0", vti_array("UInt8", "appended", "offset=\"0\""),
+                            le_words({~std::uint64_t{0}}, 8) + "abc")), load});
+  p.push_back({"vti appended data cut short", "a.vti", "truncated",
+               vti_file(appended_u8("0 99 0 0 0 0", le_words({100}) + "abc")), load});
+  p.push_back({"vti zlib header claiming 2^32-1 blocks", "a.vti", "claims 4294967295 blocks",
+               vti_file(zlib_u8("0 2 0 0 0 0", le_words({0xffffffffu, 32768, 3, 11}))), load});
+  p.push_back({"vti zlib block size 0", "a.vti", "block size 0",
+               vti_file(zlib_u8("0 2 0 0 0 0", le_words({1, 0, 3, 11}) + zlib_bytes("abc"))), load});
+  p.push_back({"vti zlib compressed size 2^32-1", "a.vti", "truncated: the compressed blocks take 4294967295 bytes",
+               vti_file(zlib_u8("0 2 0 0 0 0", le_words({1, 32768, 3, 0xffffffffu}) + zlib_bytes("abc"))), load});
+  p.push_back({"vti zlib 1000x1000x100 from 11 bytes", "a.vti", "bytes cannot hold",
+               vti_file(zlib_u8("0 999 0 999 0 99", le_words({1, 100000000, 0, 11}) + zlib_bytes("abc"))), load});
+  p.push_back({"vti corrupt zlib block", "a.vti", "corrupt zlib data",
+               vti_file(zlib_u8("0 2 0 0 0 0", le_words({1, 32768, 3, 11}) + "0123456789x")), load});
+  p.push_back({"vti zlib block inflating to fewer bytes", "a.vti", "cannot inflate",
+               vti_file(zlib_u8("0 3 0 0 0 0", [] {
+                 const std::string packed = zlib_bytes("abc");
+                 return le_words({1, 32768, 4, packed.size()}) + packed;
+               }())), load});
+  p.push_back({"vti unknown compressor", "a.vti", "compressor 'vtkLZ4DataCompressor' is not supported",
+               vti_file(vti("compressor=\"vtkLZ4DataCompressor\"", "0 2 0 0 0 0", vti_array("UInt8", "appended", "offset=\"0\""), abc)),
+               load});
+  p.push_back({"vti bad base64", "a.vti", "invalid base64 character",
+               vti_file(vti("", "0 2 0 0 0 0", vti_array("UInt8", "binary", "", "AwAAAG!iYw=="))), load});
+  p.push_back({"vti base64 cut short", "a.vti", "truncated: 3 bytes of data, at most 2 there",
+               vti_file(vti("", "0 2 0 0 0 0", vti_array("UInt8", "binary", "", "AwAAAGFi"))), load});
+  p.push_back({"vti offset past the end", "a.vti", "offset 1000 is past the end",
+               vti_file(vti("", "0 2 0 0 0 0", vti_array("UInt8", "appended", "offset=\"1000\""), abc)), load});
+  p.push_back({"vti AppendedData without '_'", "a.vti", "does not start with '_'",
+               vti_file("<VTKFile type=\"ImageData\"><AppendedData encoding=\"raw\">\n  abc</AppendedData></VTKFile>"), load});
+  p.push_back({"vti header_type UInt16", "a.vti", "header_type 'UInt16' is neither UInt32 nor UInt64",
+               vti_file(vti("header_type=\"UInt16\"", "0 2 0 0 0 0", vti_array("UInt8", "appended", "offset=\"0\""), abc)),
+               load});
+  p.push_back({"vti PolyData", "a.vti", "VTKFile type 'PolyData' is not ImageData",
+               vti_file("<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\"><PolyData/></VTKFile>\n"), load});
+  p.push_back({"vti that is not XML", "a.vti", "not valid XML", vti_file(std::string("\x89PNG\r\n\x1a\n\0\0\0", 11)), load});
+  p.push_back({"vti of 100000 nested elements", "a.vti", "not valid XML", vti_file([] {
+                 std::string text = "<VTKFile type=\"ImageData\">";
+                 for (int i = 0; i < 100000; ++i) text += "<a>";
+                 return text;
+               }()), load});
+  p.push_back({"vti without the array named", "a.vti", "no PointData array 'nosuch' (PointData arrays: 'a')",
+               vti_file(vti("", "0 2 0 0 0 0", vti_array("UInt8", "ascii", "", "1 2 3"))),
+               [](const std::string& f) { return volume(f + "#nosuch"); }});
+  p.push_back({"vti Scalars naming no array", "a.vti", "Scalars='a' names no array",
+               vti_file(vti("", "0 2 0 0 0 0", "")), load});
+  p.push_back({"vti with 3 components", "a.vti", "only single-component",
+               vti_file(vti("", "0 0 0 0 0 0", vti_array("Float32", "ascii", "NumberOfComponents=\"3\"", "1 2 3"))), load});
+  p.push_back({"vti of type String", "a.vti", "type 'String' is not supported",
+               vti_file(vti("", "0 0 0 0 0 0", vti_array("String", "ascii", "", "1"))), load});
+  p.push_back({"vti ascii Float32 1e300", "a.vti", "'1e300' is outside the Float32 range",
+               vti_file(vti("", "0 1 0 0 0 0", vti_array("Float32", "ascii", "", "1 1e300"))), load});
+  p.push_back({"vti Float64 1e300", "a.vti", "Float64 value 1e+300 (voxel 1) is outside the float32 range",
+               vti_file(vti("", "0 1 0 0 0 0", vti_array("Float64", "ascii", "", "1 1e300"))), load});
+  p.push_back({"vti ascii UInt8 300", "a.vti", "value 1 '300' is not a UInt8",
+               vti_file(vti("", "0 1 0 0 0 0", vti_array("UInt8", "ascii", "", "1 300"))), load});
+  p.push_back({"vti ascii Float32 nan", "a.vti", "NaN or Inf",
+               vti_file(vti("", "0 1 0 0 0 0", vti_array("Float32", "ascii", "", "1 nan"))), load});
+  p.push_back({"vti that is a directory", "a.vti", "is a directory", [](const fs::path& dir) { fs::create_directory(dir / "a.vti"); },
+               load});
 
   // Procedural specs (no file: the spec is the input).
   p.push_back({"ml:1025", "", "size must be a whole number in 2..1024", nullptr,

@@ -7,6 +7,9 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <iterator>
 #include <string>
 
 #include <fcntl.h>
@@ -110,6 +113,31 @@ std::vector<probe::Probe> good_files() {
                                              "junk" + packed);
                },
                volume});
+  for (const char* name : {"wavelet-appended-zlib.vti", "wavelet-appended-raw.vti", "wavelet-binary-base64.vti",
+                           "wavelet-ascii.vti", "wavelet-appended-zlib-uint64.vti", "two-arrays-uint8.vti",
+                           "two-arrays-uint8.vti#temperature"}) {
+    p.push_back({std::string("shared ") + name + " (VTK image data)", "", "", nullptr,
+                 [shared, name](const std::string&) { return probe::volume(shared + "/vti/" + name); }});
+  }
+  p.push_back({"big-endian .vti of Float64 in zlib blocks, UInt64 header", "a.vti", "",
+               [](const fs::path& d) {
+                 std::string data;
+                 for (const double v : {1.5, -2.0, 3.25}) {
+                   unsigned char b[8];
+                   std::memcpy(b, &v, 8);
+                   for (int i = 7; i >= 0; --i) data.push_back(static_cast<char>(b[i]));
+                 }
+                 const std::string packed = probe::zlib_bytes(data);
+                 std::string header;
+                 for (const std::uint64_t w : {std::uint64_t{1}, std::uint64_t{24}, std::uint64_t{24}, std::uint64_t{packed.size()}}) {
+                   for (int i = 7; i >= 0; --i) header.push_back(static_cast<char>((w >> (8 * i)) & 0xff));
+                 }
+                 std::string text = probe::vti("header_type=\"UInt64\" compressor=\"vtkZLibDataCompressor\"", "0 2 0 0 0 0",
+                                               probe::vti_array("Float64", "appended", "offset=\"0\""), header + packed);
+                 text.replace(text.find("LittleEndian"), 12, "BigEndian");
+                 write_text(d / "a.vti", text);
+               },
+               volume});
   p.push_back({"procedural jet:24x12x12", "", "", nullptr, [](const std::string&) { return probe::volume("jet:24x12x12"); }});
   p.push_back({"wall config", "", "", nullptr, [](const std::string&) {
                  return probe::error_of(load_wall_config(std::string(VOLTUNE_SOURCE_DIR) + "/configs/local-2x1.json"));
@@ -126,9 +154,58 @@ std::vector<probe::Probe> good_files() {
   return p;
 }
 
+// The shared .vti files (every layout VTK writes) cut short at 16 points
+// each and with their zlib headers corrupted: each an Error naming the file.
+std::vector<probe::Probe> vti_corruptions() {
+  std::vector<probe::Probe> p;
+  const std::string dir = std::string(VOLTUNE_SHARED_DATA) + "/vti/";
+  const auto read = [](const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  };
+  const auto file_of = [](std::string text) {
+    return [text = std::move(text)](const fs::path& d) { probe::write_text(d / "bad.vti", text); };
+  };
+  for (const std::string name : {"wavelet-appended-zlib.vti", "wavelet-appended-raw.vti", "wavelet-binary-base64.vti",
+                                 "wavelet-ascii.vti", "wavelet-appended-zlib-uint64.vti", "two-arrays-uint8.vti"}) {
+    const std::string text = read(dir + name);
+    REQUIRE(text.size() > 100);
+    const std::string suffix = name == "two-arrays-uint8.vti" ? "#temperature" : "";  // the last array
+    for (std::size_t k = 0; k < 16; ++k) {
+      const std::size_t cut = k * (text.size() - 40) / 16;  // the data end more than 40 bytes before the end
+      p.push_back({name + " cut at byte " + std::to_string(cut), "bad.vti", "", file_of(text.substr(0, cut)),
+                   [suffix](const std::string& f) { return probe::volume(f + suffix); }});
+    }
+  }
+  const std::string zlib = read(dir + "wavelet-appended-zlib.vti");
+  const std::size_t h = zlib.find('_', zlib.find("<AppendedData")) + 1;  // blocks, size, last size, 2 compressed sizes
+  const auto with_word = [&](std::size_t word, std::uint32_t v) {
+    std::string t = zlib;
+    std::memcpy(t.data() + h + 4 * word, &v, 4);
+    return t;
+  };
+  std::uint32_t c0 = 0;
+  std::memcpy(&c0, zlib.data() + h + 12, 4);
+  const auto load = [](const std::string& f) { return probe::volume(f); };
+  p.push_back({"vti compressed size 0 + 1", "bad.vti", "compressed block", file_of(with_word(3, c0 + 1)), load});
+  p.push_back({"vti compressed size 0 - 1", "bad.vti", "compressed block 0 of 2", file_of(with_word(3, c0 - 1)), load});
+  p.push_back({"vti compressed size 0 = 0", "bad.vti", "compressed block 0 of 2", file_of(with_word(3, 0)), load});
+  p.push_back({"vti compressed size 1 = 2^32-1", "bad.vti", "truncated", file_of(with_word(4, 0xffffffffu)), load});
+  p.push_back({"vti 2^32-1 blocks", "bad.vti", "claims 4294967295 blocks", file_of(with_word(0, 0xffffffffu)), load});
+  p.push_back({"vti block size 2^32-1", "bad.vti", "extent needs 12288", file_of(with_word(1, 0xffffffffu)), load});
+  std::string flipped = zlib;
+  for (std::size_t i = 0; i < 64; ++i) flipped[h + 1020 + i] = static_cast<char>(~flipped[h + 1020 + i]);
+  p.push_back({"vti zlib data flipped", "bad.vti", "compressed block 0 of 2", file_of(flipped), load});
+  return p;
+}
+
 }  // namespace
 
 TEST_CASE("Probe: bad volume files under ASan and UBSan", "[probe]") { run_all(probe::volume_probes(), false); }
+
+TEST_CASE("Probe: .vti files cut short and corrupted under ASan and UBSan", "[probe]") {
+  run_all(vti_corruptions(), false);
+}
 
 TEST_CASE("Probe: bad JSON files under ASan and UBSan", "[probe]") { run_all(probe::json_probes(), false); }
 
