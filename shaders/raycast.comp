@@ -34,8 +34,9 @@ layout(constant_id = 9) const bool kDirect = false;   // image factor 1, no blen
 layout(constant_id = 10) const bool kOpacityTable = true;
 // Pre-integrated segments (Engel et al. 2001): segment s runs from the value
 // at its start to the value at its end, looked up in a 2D table of whole
-// segments (common/preintegration.hpp); shaded with the mean of its ends'
-// gradients (precomputed) or the gradient at its middle (central).
+// segments (common/preintegration.hpp); shaded with the gradient at its
+// middle (the mean of its ends' gradients measured 2 dB worse on the jet at
+// sampleDist 4: over several voxels the field is far from linear).
 layout(constant_id = 11) const bool kPreintegrated = false;
 const float kPreintSize = 256.0;  // kPreintegrationSize (display/raycast_interface.hpp)
 
@@ -192,7 +193,7 @@ void main() {
         // segment front_seg -- the end of the one before, when the ray walks.
         uint front_seg = 0xffffffffu;
         float front_v = 0.0;
-        vec4 front_packed = vec4(0.0), seg_front_packed = vec4(0.0);
+        vec4 front_packed = vec4(0.0);
         while (s < n) {
           bool found = false;
           while (s < n) {
@@ -209,7 +210,6 @@ void main() {
                                    front_packed);
               }
               tf = preintegrated(front_v, v);
-              seg_front_packed = front_packed;
               front_seg = s + 1u;
               front_v = v;
               front_packed = packed;
@@ -277,7 +277,7 @@ void main() {
                                 : (tf.a >= 1.0 ? 1.0 : 1.0 - exp2(log2(1.0 - tf.a) * seg_len * frame.march.y));
             vec3 c = tf.rgb;
             if (kShading) {
-              const vec3 pg = kPreintegrated ? 0.5 * (packed.rgb + seg_front_packed.rgb) : packed.rgb;
+              const vec3 pg = kPreintegrated && kPregrad ? texture(gradient_tex, tc).rgb : packed.rgb;
               const vec3 g = kPregrad ? (pg * frame.gradient_map.x + frame.gradient_map.y) * frame.grad_scale.xyz
                                       : gradient(tc);
               c = shade(c, g, dir);
