@@ -39,6 +39,18 @@ ML_PRESET = [
     (0.65, 1.0, 0.3, 0.1, 0.0),
     (1.0, 0.0, 0.0, 0.0, 0.0),
 ]
+# A dense transfer function (issue 14): 40 % of the value range visible
+# (0.3-0.7) and opaque enough that most rays end by early termination.
+DENSE = [
+    (0.0, 0.0, 0.0, 0.0, 0.0),
+    (0.3, 0.1, 0.3, 0.9, 0.0),
+    (0.35, 0.2, 0.5, 1.0, 0.9),
+    (0.5, 0.9, 0.8, 0.5, 0.9),
+    (0.65, 1.0, 0.4, 0.1, 0.9),
+    (0.7, 1.0, 0.2, 0.1, 0.0),
+    (1.0, 0.0, 0.0, 0.0, 0.0),
+]
+TRANSFER_FUNCTIONS = {"ml": ML_PRESET, "dense": DENSE}
 # voltune's defaults (common/render_params.hpp, Lighting).
 AMBIENT, DIFFUSE, SPECULAR, SHININESS = 0.25, 0.7, 0.35, 32.0
 FOVY_DEG = 30.0  # orbit_camera's default vertical field of view
@@ -79,6 +91,9 @@ def parse_args():
                    help="cell (default): VTK's volume padded by one replicated voxel and clipped to "
                         "voltune's cell box; point: VTK's own point box, half a voxel smaller per side")
     # Development knobs; the comparison is defined with their defaults.
+    p.add_argument("--tf", default="ml,dense",
+                   help="transfer functions to compare on, comma-separated: ml (voltune's preset), dense (40 %% "
+                        "of the range visible, most rays end by ERT); default both, each in DIR/NAME/")
     p.add_argument("--volume", default="ml:256", help=argparse.SUPPRESS)
     p.add_argument("--size", type=int, default=1024, help=argparse.SUPPRESS)
     p.add_argument("--blocks", type=int, default=2, help=argparse.SUPPRESS)
@@ -381,8 +396,44 @@ def main():
     voltune = a.voltune
     if not (os.path.isfile(voltune) and os.access(voltune, os.X_OK)):
         die(f"no voltune-display at '{voltune}' (build it, or pass --voltune PATH)")
+    names = [t for t in a.tf.split(",") if t]
+    for t in names:
+        if t not in TRANSFER_FUNCTIONS:
+            die(f"--tf: unknown transfer function '{t}' ({', '.join(TRANSFER_FUNCTIONS)})")
     os.makedirs(a.out, exist_ok=True)
-    out = lambda name: os.path.join(a.out, name)
+    results = {}
+    display = VirtualDisplay()  # one X server for every case (VTK keeps its connection)
+    try:
+        display.start()
+        for t in names:
+            results[t] = run_case(a, vtk, np, t, os.path.join(a.out, t))
+    finally:
+        display.stop()
+    summary = {"date": datetime.datetime.now().astimezone().isoformat(timespec="seconds"),
+               "ratios_voltune_over_vtk": {t: r["ratio_voltune_over_vtk"] for t, r in results.items()},
+               "cases": {t: os.path.join(a.out, t, "bench-vs-vtk.json") for t in results}}
+    with open(os.path.join(a.out, "bench-vs-vtk.json"), "w") as f:
+        json.dump(summary, f, indent=2)
+        f.write("\n")
+    log("")
+    log("| transfer function | VTK ms | voltune frame_ms | voltune / VTK | VTK MS-SSIM | voltune MS-SSIM | ERT rays |")
+    log("|---|---|---|---|---|---|---|")
+    for t, r in results.items():
+        log(f"| {t} | {r['vtk']['median_ms']:.1f} | {r['voltune']['median_frame_ms']:.1f} | "
+            f"{r['ratio_voltune_over_vtk']:.3f} | {r['vtk']['mssim']:.4f} | {r['voltune']['mssim']:.4f} | "
+            f"{100 * r['voltune']['ert_fraction']:.0f} % |")
+    log(f"wrote {os.path.join(a.out, 'bench-vs-vtk.json')}")
+
+
+def run_case(a, vtk, np, tf_name, out_dir):
+    """One transfer function: VTK and voltune alternating, scores, DIR/bench-vs-vtk.json."""
+    voltune = a.voltune
+    tf_points = TRANSFER_FUNCTIONS[tf_name]
+    os.makedirs(out_dir, exist_ok=True)
+    out = lambda name: os.path.join(out_dir, name)
+    tf_file = out("tf.json")
+    with open(tf_file, "w") as f:
+        json.dump({"name": tf_name, "points": [list(p) for p in tf_points]}, f)
     # Nothing left over from an earlier run (e.g. one with --gpu-mapper) may pass for this one's.
     for name in ("bench-vs-vtk.json", "vtk.png", "vtk-gpu.png", "voltune.png", "ref.png", "diff-vtk-voltune.png",
                  "compare-vtk.json", "compare-vtk-gpu.json", "compare-voltune.json", "voltune-render.json"):
@@ -394,11 +445,9 @@ def main():
     sample_dist = 0.5
     reps = a.repeat
 
-    display = VirtualDisplay()
     scenes = {}
     try:
-        display.start()
-        log(f"bench-vs-vtk: {a.volume}, {size}x{size}, {camera_spec}, sampleDist {sample_dist}, "
+        log(f"bench-vs-vtk: {a.volume}, {size}x{size}, {camera_spec}, sampleDist {sample_dist}, TF {tf_name}, "
             f"{reps} timed frames x {a.blocks} blocks per renderer")
 
         # 1. The volume, exactly as voltune sees it.
@@ -411,7 +460,7 @@ def main():
 
         # 2. VTK scene(s), set up once.
         image, planes, extent = load_volume_for_vtk(vtk, raw, layout, a.bounds)
-        prop = volume_property(vtk, ML_PRESET, value_range, unit_distance=1.0 * min_spacing)
+        prop = volume_property(vtk, tf_points, value_range, unit_distance=1.0 * min_spacing)
         scenes["vtk"] = VtkScene(vtk, image, planes, prop, extent, size, sample_dist * min_spacing,
                                  camera_angles, gpu=False)
         if a.gpu_mapper:
@@ -436,7 +485,7 @@ def main():
                 vtk_block_medians[name].append(statistics.median(times))
                 log(f"  block {block + 1}: {name} median {statistics.median(times):.1f} ms of {reps}")
             bench_json = out(f"voltune-bench-{block + 1}.json")
-            run([voltune, "bench", "--volume", a.volume, "--width", str(size), "--height", str(size),
+            run([voltune, "bench", "--volume", a.volume, "--tf", tf_file, "--width", str(size), "--height", str(size),
                  "--camera", camera_spec, "--sample-dist", str(sample_dist), "--variants", "all",
                  "--repeat", str(reps), "--json", bench_json])
             with open(bench_json) as f:
@@ -453,7 +502,7 @@ def main():
                 f"({v['compiled']})")
 
         # 4. voltune's image and its reference, then the scores.
-        render_cmd = [voltune, "render", "--volume", a.volume, "--width", str(size), "--height", str(size),
+        render_cmd = [voltune, "render", "--volume", a.volume, "--tf", tf_file, "--width", str(size), "--height", str(size),
                       "--camera", camera_spec, "--sample-dist", str(sample_dist), "--with-reference",
                       "--reference-out", out("ref.png"), "--out", out("voltune.png"),
                       "--metrics", out("voltune-render.json")]
@@ -494,7 +543,8 @@ def main():
             "machine": {"cpu": cpu_name(), "cores": os.cpu_count(), "load_average": list(os.getloadavg()),
                         "platform": platform.platform()},
             "frame": {"volume": a.volume, "width": size, "height": size, "camera": camera_spec,
-                      "sample_dist_voxels": sample_dist, "transfer_function": "ml",
+                      "sample_dist_voxels": sample_dist, "transfer_function": tf_name,
+                      "transfer_function_points": [list(p) for p in tf_points],
                       "lighting": {"ambient": AMBIENT, "diffuse": DIFFUSE, "specular": SPECULAR,
                                    "shininess": SHININESS},
                       "vtk_bounds": a.bounds},
@@ -511,6 +561,8 @@ def main():
                         "psnr": quality["voltune"]["psnr"], "ssim": quality["voltune"]["ssim"],
                         "mssim": quality["voltune"]["mssim"], "covered": covered(vo),
                         "reference": record.get("reference"),
+                        "ert_fraction": record["ert_rays"] / record["rays"] if record.get("rays") else 0.0,
+                        "samples": record.get("samples"),
                         "reference_sample_dist": a.reference_sample_dist or 0.5},
             "ratio_voltune_over_vtk": vol_frame_median / fp,
             "ratio_voltune_kernel_over_vtk": vol_time_median / fp,
@@ -533,7 +585,7 @@ def main():
 
         n_vtk = len(vtk_frames["vtk"])
         log("")
-        log(f"# {a.volume}, {size}x{size}, {camera_spec}, sampleDist {sample_dist}, shading, ml TF; "
+        log(f"# {a.volume}, {size}x{size}, {camera_spec}, sampleDist {sample_dist}, shading, {tf_name} TF; "
             f"medians of {n_vtk} VTK / {len(vol_frame)} voltune frames")
         log(f"# VTK {vtk.vtkVersion.GetVTKVersion()} on {os.cpu_count()} cores ({cpu_name()}); voltune on "
             f"{bench['device']}; quality vs voltune's reference ({os.path.basename(out('ref.png'))})")
@@ -566,7 +618,7 @@ def main():
         for scene in scenes.values():
             scene.win.Finalize()
         scenes.clear()
-        display.stop()
+    return result
 
 
 def cpu_name():
