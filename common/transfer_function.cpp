@@ -51,6 +51,16 @@ nlohmann::json TransferFunction::to_json() const {
   return {{"name", name}, {"points", pts}};
 }
 
+std::uint64_t tf_fingerprint(const TransferFunction& tf) {
+  const std::string text = tf.to_json()["points"].dump();
+  std::uint64_t h = 0xcbf29ce484222325ull;  // FNV-1a/64 offset basis
+  for (const char c : text) {
+    h ^= static_cast<unsigned char>(c);
+    h *= 0x100000001b3ull;  // FNV prime
+  }
+  return h;
+}
+
 Status validate(const TransferFunction& tf, const std::string& what) {
   if (tf.points.empty()) return make_error(what + ": transfer function has no control points");
   for (std::size_t i = 0; i < tf.points.size(); ++i) {

@@ -3,6 +3,7 @@
 // normalised value range [0, 1]. Colours are emitted (not premultiplied);
 // alpha is the opacity of one reference step (one voxel of the smallest
 // spacing) and is corrected for the actual step by the ray caster.
+#include <cstdint>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -33,6 +34,12 @@ struct TransferFunction {
   double max_opacity() const;
   nlohmann::json to_json() const;
 };
+
+// FNV-1a/64 of the control points as JSON (to_json()["points"].dump()): equal
+// for equal points whatever the name, different after any edit (but for a
+// 2^-64 chance); tells transfer functions apart in records (head/gui's editor
+// names an edited TF BASE*XXXXXXXX after its first 8 hex digits).
+std::uint64_t tf_fingerprint(const TransferFunction& tf);
 
 // Checks ordering and ranges; the message names `what` and the point.
 Status validate(const TransferFunction& tf, const std::string& what);
