@@ -29,7 +29,7 @@ data="../shared/data"
 mkdir -p "$out"
 
 # The frame of issue 8 and the full lever table.
-levers="all,paper,no-shading,no-ert,no-ess,no-adaptive,no-ess-grid,no-skip,central,no-counters,split-loop,row-lanes,no-balance,plain"
+levers="all,paper,no-shading,no-ert,no-ess,no-adaptive,no-ess-grid,no-skip,central,no-opacity-table,preintegrated,no-counters,split-loop,row-lanes,no-balance,plain"
 # Effects the scene drops must cost nothing: with an opaque transfer function
 # ESS, backtracking and the grid compile out, so "all" and the variant that
 # asks for none of them are the same pipeline.
@@ -48,12 +48,12 @@ if [[ $quick == 1 ]]; then
 else
   run ml256 --volume ml:256 --width 1024 --height 1024 --camera orbit:30,20 --sample-dist 0.5 --variants "$levers"
   run jet --volume jet:720x320x320 --width 1024 --height 1024 --camera orbit:30,20 --sample-dist 0.5 \
-    --variants "all,paper,no-shading,no-ert,no-ess,no-ess-grid,no-skip,central,no-counters,plain"
+    --variants "all,paper,no-shading,no-ert,no-ess,no-ess-grid,no-skip,central,no-opacity-table,preintegrated,no-counters,plain"
   scenes+=(ml256 jet)
 fi
 if [[ -f "$data/headsq/quarter.nhdr" ]]; then
   run headsq --volume "$data/headsq/quarter.nhdr" --tf ct-bone --width 1024 --height 1024 --camera orbit:30,20 \
-    --variants "all,paper,no-shading,no-ess,no-ess-grid,no-skip,central,plain"
+    --variants "all,paper,no-shading,no-ess,no-ess-grid,no-skip,central,no-opacity-table,preintegrated,plain"
   scenes+=(headsq)
 else
   echo "scripts/bench.sh: $data/headsq/quarter.nhdr not found: headsq skipped" >&2

@@ -82,6 +82,9 @@ catch_discover_tests(test_gui EXTRA_ARGS -w NoTests PROPERTIES TIMEOUT 60 LABELS
 add_test(NAME gui.demo COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/gui/gui_demo_test.sh"
          $<TARGET_FILE:voltune-head> $<TARGET_FILE:voltune-display> "${PROJECT_SOURCE_DIR}")
 set_tests_properties(gui.demo PROPERTIES TIMEOUT 180 LABELS "gui;wall")
+add_test(NAME gui.tf_editor COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/gui/tf_editor_test.sh"
+         $<TARGET_FILE:voltune-head> $<TARGET_FILE:voltune-display> "${PROJECT_SOURCE_DIR}")
+set_tests_properties(gui.tf_editor PROPERTIES TIMEOUT 200 LABELS "gui;wall")
 add_test(NAME wall.windowed COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/wall/windowed_wall_test.sh"
          "${PROJECT_BINARY_DIR}" "${PROJECT_SOURCE_DIR}")
 set_tests_properties(wall.windowed PROPERTIES TIMEOUT 300 LABELS "wall;gui")

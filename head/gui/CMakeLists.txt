@@ -1,8 +1,10 @@
 # The head's GUI (voltune-head gui): GLFW window, Vulkan, Dear ImGui.
 #
 # voltune_gui_model: the parts without a window (camera control, bookmarks,
-# preview assembly, GUI scripts, the non-blocking wall link), tested in tests/gui.
-add_library(voltune_gui_model STATIC camera_control.cpp bookmarks.cpp preview_canvas.cpp gui_script.cpp wall_link.cpp)
+# preview assembly, GUI scripts, the non-blocking wall link, the transfer-function
+# editor's model), tested in tests/gui.
+add_library(voltune_gui_model STATIC camera_control.cpp bookmarks.cpp preview_canvas.cpp gui_script.cpp wall_link.cpp
+            tf_editor_model.cpp)
 target_include_directories(voltune_gui_model PUBLIC "${PROJECT_SOURCE_DIR}")
 target_link_libraries(voltune_gui_model PUBLIC voltune_head_wall voltune_head_pcp voltune_common
                       PRIVATE voltune_warnings)
@@ -23,7 +25,7 @@ target_link_libraries(voltune_imgui_backends PUBLIC PkgConfig::IMGUI glfw Vulkan
 
 # The window and its loop.
 add_library(voltune_head_gui STATIC
-  gui_renderer.cpp pcp_view.cpp panels.cpp preview_view.cpp gui_app.cpp gui_command.cpp)
+  gui_renderer.cpp pcp_view.cpp panels.cpp preview_view.cpp gui_app.cpp gui_command.cpp tf_editor_panel.cpp)
 target_include_directories(voltune_head_gui PUBLIC "${PROJECT_SOURCE_DIR}")
 target_link_libraries(voltune_head_gui PUBLIC voltune_gui_model voltune_gpu_window voltune_imgui_backends CLI11::CLI11
                       PRIVATE voltune_warnings)

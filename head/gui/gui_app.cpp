@@ -24,6 +24,7 @@
 #include <nlohmann/json.hpp>
 
 #include "common/image.hpp"
+#include "common/paraview_tf.hpp"
 #include "common/record_store.hpp"
 #include "common/statistics.hpp"
 #include "common/gpu/window.hpp"
@@ -35,6 +36,8 @@
 #include "head/gui/panels.hpp"
 #include "head/gui/pcp_view.hpp"
 #include "head/gui/preview_view.hpp"
+#include "head/gui/tf_editor_model.hpp"
+#include "head/gui/tf_editor_panel.hpp"
 #include "head/gui/wall_link.hpp"
 
 
@@ -116,9 +119,9 @@ nlohmann::json rect_json(ScreenRect r, float scale) {
 class GuiApp {
  public:
   GuiApp(const GuiOptions& o, const WallConfig& wall, Box box, CameraPose home, RenderParams params,
-         std::string tf_name, std::vector<GuiAction> script, Bookmarks bookmarks)
-      : o_(o), wall_(wall), box_(box), control_(home), params_(params), tf_name_(std::move(tf_name)),
-        script_(std::move(script)), bookmarks_(std::move(bookmarks)) {
+         TransferFunction tf, Histogram histogram, std::vector<GuiAction> script, Bookmarks bookmarks)
+      : o_(o), wall_(wall), box_(box), control_(home), params_(params), editor_(std::move(tf)),
+        histogram_(std::move(histogram)), script_(std::move(script)), bookmarks_(std::move(bookmarks)) {
     bookmark_state_.path = o.bookmarks;
     model_.set_history_frames(o.history);
   }
@@ -128,6 +131,10 @@ class GuiApp {
  private:
   void camera_input(const ScreenRect& preview);
   void apply_script();
+  void apply_tf_script(const GuiAction& a);
+  Status export_tf(const std::string& path, bool paraview);
+  void send_tf();
+  void track_tf_latency();
   void side_panel(const ScreenRect& area_rect, float width);
   void plot_window(const ScreenRect& area, const ScreenRect& preview);
   void go_back(const pcp::SelectedFrame& frame);
@@ -152,7 +159,21 @@ class GuiApp {
   Box box_;
   CameraControl control_;
   RenderParams params_;
-  std::string tf_name_;
+  TfEditorModel editor_;
+  Histogram histogram_;
+  TfEditorPanelState tf_panel_;
+  std::uint64_t tf_sent_revision_ = 0;
+  // Edits sent and not yet on every node's record of a frame: the edit to
+  // wall latency (docs/gui.md, "Transfer-function editor").
+  struct TfInFlight {
+    std::string name;
+    Clock::time_point sent;
+    std::uint64_t last_done_frame = 0;  // the last wall frame done when it was sent
+  };
+  std::deque<TfInFlight> tf_in_flight_;
+  std::uint64_t tf_checked_frame_ = 0;
+  std::vector<double> tf_latency_ms_, tf_latency_frames_;
+  std::size_t tf_superseded_ = 0;
   std::vector<GuiAction> script_;
   std::size_t script_next_ = 0;
   Bookmarks bookmarks_;
@@ -268,7 +289,17 @@ void GuiApp::camera_input(const ScreenRect& preview) {
       case GLFW_KEY_R: case GLFW_KEY_HOME: control_.key(Key::Reset, box_); break;
       case GLFW_KEY_H: view_.show_plot = !view_.show_plot; break;
       case GLFW_KEY_B: view_.tile_borders = !view_.tile_borders; break;
-      case GLFW_KEY_Z: view_.blend_zones = !view_.blend_zones; break;
+      case GLFW_KEY_Z:
+        if ((k.mods & GLFW_MOD_CONTROL) == 0) view_.blend_zones = !view_.blend_zones;
+        else if (shift) editor_.redo();
+        else editor_.undo();
+        break;
+      case GLFW_KEY_Y:
+        if ((k.mods & GLFW_MOD_CONTROL) != 0) editor_.redo();
+        break;
+      case GLFW_KEY_DELETE: case GLFW_KEY_BACKSPACE:
+        if (const auto sel = editor_.selected(); sel && !tf_panel_.dragging) editor_.remove_point(*sel);
+        break;
       case GLFW_KEY_P: view_.pause_wall = !view_.pause_wall; break;
       case GLFW_KEY_C: link_->capture_reference(); break;
       case GLFW_KEY_G:
@@ -294,12 +325,7 @@ void GuiApp::apply_script() {
         status_ = p.error().message;
       }
     }
-    if (a.tf) {
-      if (auto tf = load_transfer_function(*a.tf); tf) {
-        tf_name_ = *a.tf;
-        link_->set_transfer_function(*tf);
-      }
-    }
+    apply_tf_script(a);
     if (a.capture_reference) link_->capture_reference();
     if (a.clear) model_.clear();
     if (a.history) model_.set_history_frames(*a.history);
@@ -329,6 +355,97 @@ void GuiApp::apply_script() {
     std::fprintf(stderr, "[voltune-head gui] script: action for frame %llu done\n",
                  static_cast<unsigned long long>(a.frame));
   }
+}
+
+void GuiApp::apply_tf_script(const GuiAction& a) {
+  if (a.tf) {
+    if (auto tf = load_transfer_function(*a.tf); tf) editor_.load(std::move(tf).value());
+    else status_ = tf.error().message;
+  }
+  if (a.tf_points) {
+    if (auto r = editor_.set_points(*a.tf_points); !r) status_ = r.error().message;
+  }
+  if (a.tf_point) {
+    const TfPointEdit& e = *a.tf_point;
+    bool done = false;
+    switch (e.kind) {
+      case TfPointEdit::Kind::Add:
+        done = editor_.add_point(TfPoint{e.value, {e.rgb.r, e.rgb.g, e.rgb.b, e.alpha}}).has_value();
+        break;
+      case TfPointEdit::Kind::Move: done = editor_.move_point(e.index, e.value, e.alpha); break;
+      case TfPointEdit::Kind::Delete: done = editor_.remove_point(e.index); break;
+      case TfPointEdit::Kind::Colour: done = editor_.set_colour(e.index, e.rgb); break;
+    }
+    if (!done) status_ = "script tf_point: nothing changed (index out of range, too close to a point, or the last point)";
+  }
+  for (unsigned i = 0; i < a.tf_undo; ++i) editor_.undo();
+  for (unsigned i = 0; i < a.tf_redo; ++i) editor_.redo();
+  for (auto [path, paraview] : {std::pair{&a.export_tf, false}, std::pair{&a.export_tf_paraview, true}}) {
+    if (!*path) continue;
+    if (auto st = export_tf(**path, paraview); !st) status_ = st.error().message;
+  }
+}
+
+Status GuiApp::export_tf(const std::string& path, bool paraview) {
+  nlohmann::json j;
+  if (paraview) {
+    auto pv = to_paraview_json(editor_.tf());
+    if (!pv) return pv.error();
+    j = std::move(pv).value();
+  } else {
+    j = editor_.tf().to_json();
+  }
+  std::ofstream out(path);
+  out << j.dump(2) << "\n";
+  if (!out) return make_error(path + ": cannot write the transfer function");
+  status_ = "wrote the transfer function '" + editor_.tf().name + "' to " + path;
+  tf_panel_.status = status_;
+  return ok_status();
+}
+
+// Once per GUI frame at most: a drag's many moves go out as one state (and
+// the wall link folds what comes before the lock is free into one broadcast).
+void GuiApp::send_tf() {
+  if (editor_.revision() == tf_sent_revision_) return;
+  tf_sent_revision_ = editor_.revision();
+  if (!link_->wanted().transfer_function.points.empty() &&
+      link_->wanted().transfer_function.to_json() == editor_.tf().to_json()) {
+    return;  // e.g. an undo back to what was sent
+  }
+  link_->set_transfer_function(editor_.tf());
+  tf_in_flight_.push_back({editor_.tf().name, Clock::now(), link_->stats().last_frame_id});
+  while (tf_in_flight_.size() > 512) tf_in_flight_.pop_front();
+}
+
+// The first wall frame all of whose nodes' records name a TF sent: that
+// edit (and the ones sent before it, superseded) reached the wall.
+void GuiApp::track_tf_latency() {
+  const std::uint64_t f = link_->plot_frame();
+  if (tf_in_flight_.empty() || f == tf_checked_frame_) return;
+  tf_checked_frame_ = f;
+  const auto records = link_->records_of_frame(f);
+  if (records.size() < wall_.nodes.size()) return;
+  const std::string& name = records.front().transfer_function;
+  for (const auto& r : records) {
+    if (r.transfer_function != name) return;
+  }
+  // The newest sent edit of that name (an undo may send a name again).
+  std::optional<std::size_t> hit;
+  for (std::size_t i = 0; i < tf_in_flight_.size(); ++i) {
+    if (tf_in_flight_[i].name == name) hit = i;
+  }
+  if (!hit) return;
+  const TfInFlight& e = tf_in_flight_[*hit];
+  const double ms = ms_between(e.sent, Clock::now());
+  const double frames = static_cast<double>(f - e.last_done_frame);
+  tf_latency_ms_.push_back(ms);
+  tf_latency_frames_.push_back(frames);
+  tf_superseded_ += *hit;
+  std::fprintf(stderr,
+               "[voltune-head gui] tf '%s' on every node's record of frame %llu: %.1f ms after the edit, "
+               "%.0f wall frame(s) (%zu earlier edit(s) superseded)\n",
+               name.c_str(), static_cast<unsigned long long>(f), ms, frames, *hit);
+  tf_in_flight_.erase(tf_in_flight_.begin(), tf_in_flight_.begin() + static_cast<std::ptrdiff_t>(*hit) + 1);
 }
 
 void GuiApp::side_panel(const ScreenRect& r, float width) {
@@ -376,13 +493,18 @@ void GuiApp::side_panel(const ScreenRect& r, float width) {
   ImGui::Checkbox("pause the wall", &view_.pause_wall);
 
   if (ImGui::CollapsingHeader("Parameters", ImGuiTreeNodeFlags_DefaultOpen)) {
-    const ParameterRequest req = parameter_panel(params_, tf_name_, *link_);
+    const ParameterRequest req = parameter_panel(params_, *link_);
     if (req.params_changed) link_->set_params(params_);
-    if (req.tf_changed) {
-      if (auto tf = load_transfer_function(tf_name_); tf) link_->set_transfer_function(*tf);
-    }
     if (req.capture_reference) link_->capture_reference();
     if (req.clear_measurements) link_->clear_measurements();
+  }
+  if (ImGui::CollapsingHeader("Transfer function", ImGuiTreeNodeFlags_DefaultOpen)) {
+    const TfEditorRequest req = tf_editor_panel(editor_, histogram_, tf_panel_);
+    for (auto [asked, paraview] : {std::pair{req.export_voltune, false}, std::pair{req.export_paraview, true}}) {
+      if (!asked) continue;
+      const std::string path = next_export(paraview ? "tf-paraview" : "tf", "json");
+      if (auto written = export_tf(path, paraview); !written) tf_panel_.status = status_ = written.error().message;
+    }
   }
   if (ImGui::CollapsingHeader("Views of interest")) {
     if (auto pose_to = bookmark_panel(bookmarks_, bookmark_state_, control_.pose())) control_.set_pose(*pose_to);
@@ -406,6 +528,8 @@ void GuiApp::side_panel(const ScreenRect& r, float width) {
     ImGui::TextWrapped(
         "Preview: left drag orbit, right/middle drag pan, wheel zoom. Arrows orbit, Shift+arrows pan, +/- or "
         "PgUp/PgDn zoom, R/Home reset view. H plot on/off, B tile borders, Z blend zones, P pause wall, "
+        "Transfer function: click adds a point, drag moves it, right click deletes it; Delete/Backspace deletes "
+        "the selected point, Ctrl+Z undo, Ctrl+Y or Ctrl+Shift+Z redo. "
         "C capture reference, G per node / whole wall, Esc clear brushes, F12 screenshot. Plot: drag along an axis to brush, click "
         "an axis to clear its brushes, drag a label to move the axis, right-click an axis for its menu.");
   }
@@ -607,6 +731,18 @@ nlohmann::json GuiApp::final_stats(const GuiRenderer& renderer) const {
   stats["wall"] = {{"frames_done", link_->stats().frames_done}, {"full_frames", link_->stats().full_frames},
                    {"state_broadcasts", link_->stats().state_broadcasts},
                    {"input_events", link_->stats().input_events}, {"wall_ms_last", link_->stats().wall_ms}};
+  nlohmann::json edits = {{"sent_and_seen", tf_latency_ms_.size()}, {"superseded", tf_superseded_},
+                          {"unseen", tf_in_flight_.size()}, {"final_name", editor_.tf().name}};
+  if (!tf_latency_ms_.empty()) {
+    edits["latency_ms"] = {{"median", median(tf_latency_ms_)},
+                           {"max", *std::max_element(tf_latency_ms_.begin(), tf_latency_ms_.end())},
+                           {"all", tf_latency_ms_}};
+    edits["latency_wall_frames"] = {
+        {"median", median(tf_latency_frames_)},
+        {"max", *std::max_element(tf_latency_frames_.begin(), tf_latency_frames_.end())},
+        {"all", tf_latency_frames_}};
+  }
+  stats["tf_edits"] = edits;
   stats["device"] = renderer.device_name();
   stats["window"] = {renderer.extent().width, renderer.extent().height};
   stats["validation_messages"] = renderer.validation_messages();
@@ -647,6 +783,8 @@ std::optional<int> GuiApp::frame(Window& window, GuiRenderer& renderer) {
   draw_preview_overlays(ImGui::GetBackgroundDrawList(), layout.preview, *link_, view_,
                         plot_visible_ ? plot_window_rect_ : ScreenRect{});
   side_panel(layout.area, layout.side);
+  send_tf();
+  track_tf_latency();
   ImGui::Render();
   upload_preview(renderer, layout.preview);
 
@@ -713,8 +851,8 @@ void install_input_hooks(GLFWwindow* window) {
 }
 
 int run_gui_app(GuiAppSetup s, Window& window, GuiRenderer& renderer, const protocol::State& initial) {
-  GuiApp app(s.options, s.wall, s.box, s.home, s.params, std::move(s.tf_name), std::move(s.script),
-             std::move(s.bookmarks));
+  GuiApp app(s.options, s.wall, s.box, s.home, s.params, initial.transfer_function, std::move(s.histogram),
+             std::move(s.script), std::move(s.bookmarks));
   return app.run(window, renderer, initial);
 }
 

@@ -16,6 +16,7 @@
 #include "head/gui/gui_command.hpp"
 #include "head/gui/gui_renderer.hpp"
 #include "head/gui/gui_script.hpp"
+#include "head/gui/tf_editor_model.hpp"
 
 struct GLFWwindow;
 
@@ -28,6 +29,7 @@ struct GuiAppSetup {
   CameraPose home;    // the start view
   RenderParams params;
   std::string tf_name;
+  Histogram histogram;  // of the volume's normalised values; empty: the head could not read it
   std::vector<GuiAction> script;
   Bookmarks bookmarks;
 };

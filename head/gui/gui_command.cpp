@@ -160,8 +160,10 @@ int run_gui_command(const GuiOptions& o) {
     std::cerr << "voltune-head gui: " << bookmarks.error().message << " (starting without bookmarks)\n";
     bookmarks = Bookmarks{};
   }
-  // The head needs the volume's box for the camera only (as `run` does).
+  // The head needs the volume's box for the camera (as `run` does).
+  // It also makes the transfer-function editor's histogram.
   Box box;
+  Histogram histogram;
   {
     auto volume = load_volume(volume_spec);
     if (!volume) {
@@ -169,6 +171,7 @@ int run_gui_command(const GuiOptions& o) {
       return 2;
     }
     box = centred_box(volume->extent());
+    histogram = histogram_of(*volume);
   }
 
   WindowOptions wo;
@@ -217,7 +220,8 @@ int run_gui_command(const GuiOptions& o) {
     initial.transfer_function = *tf;
     initial.volume = volume_spec;
     initial.reference_params = reference_params(*params);
-    const int rc = run_gui_app({o, *wall, box, home, *params, tf_name, std::move(script), std::move(bookmarks).value()},
+    const int rc = run_gui_app({o, *wall, box, home, *params, tf_name, std::move(histogram), std::move(script),
+                                std::move(bookmarks).value()},
                                **window, **renderer, initial);
     return rc;  // the renderer goes before the window, ~LocalWall reaps the daemons
   } catch (const vk::VulkanError& e) {

@@ -21,11 +21,50 @@ Result<bool> bool_at(const nlohmann::json& a, const char* key, const std::string
   return a[key].get<bool>();
 }
 
+bool unit_numbers(const nlohmann::json& a, std::size_t from) {
+  for (std::size_t i = from; i < a.size(); ++i) {
+    if (!a[i].is_number() || !(a[i].get<double>() >= 0.0 && a[i].get<double>() <= 1.0)) return false;
+  }
+  return true;
+}
+
+Result<TfPointEdit> tf_point_edit(const nlohmann::json& e, const std::string& at) {
+  const char* const usage =
+      ": expected one of {\"add\": [v, r, g, b, a]}, {\"move\": [index, v, alpha]}, {\"delete\": index}, "
+      "{\"colour\": [index, r, g, b]} (v, r, g, b, a, alpha in [0, 1])";
+  if (!e.is_object() || e.size() != 1) return make_error(at + usage);
+  const auto& [key, v] = *e.items().begin();
+  TfPointEdit out;
+  const auto index_ok = [&](const nlohmann::json& x) { return x.is_number_unsigned() && x.get<std::uint64_t>() < 65536; };
+  if (key == "add" && v.is_array() && v.size() == 5 && unit_numbers(v, 0)) {
+    out.kind = TfPointEdit::Kind::Add;
+    out.value = v[0].get<double>();
+    out.rgb = {v[1].get<double>(), v[2].get<double>(), v[3].get<double>()};
+    out.alpha = v[4].get<double>();
+  } else if (key == "move" && v.is_array() && v.size() == 3 && index_ok(v[0]) && unit_numbers(v, 1)) {
+    out.kind = TfPointEdit::Kind::Move;
+    out.index = v[0].get<std::size_t>();
+    out.value = v[1].get<double>();
+    out.alpha = v[2].get<double>();
+  } else if (key == "delete" && index_ok(v)) {
+    out.kind = TfPointEdit::Kind::Delete;
+    out.index = v.get<std::size_t>();
+  } else if (key == "colour" && v.is_array() && v.size() == 4 && index_ok(v[0]) && unit_numbers(v, 1)) {
+    out.kind = TfPointEdit::Kind::Colour;
+    out.index = v[0].get<std::size_t>();
+    out.rgb = {v[1].get<double>(), v[2].get<double>(), v[3].get<double>()};
+  } else {
+    return make_error(at + usage);
+  }
+  return out;
+}
+
 Result<GuiAction> action_from_json(const nlohmann::json& a, const std::string& at) {
   if (!a.is_object()) return make_error(at + ": expected an object");
   static const char* const keys[] = {"frame", "camera", "params", "tf", "capture_reference", "clear", "history",
                                      "aggregation", "colour", "brush", "clear_brushes", "export_csv",
-                                     "export_plot", "bookmark", "recall"};
+                                     "export_plot", "bookmark", "recall", "tf_points", "tf_point", "tf_undo",
+                                     "tf_redo", "export_tf", "export_tf_paraview"};
   for (const auto& [key, value] : a.items()) {
     if (std::find(std::begin(keys), std::end(keys), key) == std::end(keys)) {
       return make_error(at + ": unknown key '" + key + "'");
@@ -52,7 +91,7 @@ Result<GuiAction> action_from_json(const nlohmann::json& a, const std::string& a
   if (a.contains("tf")) {
     auto s = string_at(a, "tf", at);
     if (!s) return s.error();
-    if (auto tf = preset_transfer_function(*s); !tf) return make_error(at + ".tf: " + tf.error().message);
+    if (auto tf = load_transfer_function(*s); !tf) return make_error(at + ".tf: " + tf.error().message);
     out.tf = *s;
   }
   for (auto [key, flag] : {std::pair{"capture_reference", &out.capture_reference}, std::pair{"clear", &out.clear},
@@ -94,12 +133,31 @@ Result<GuiAction> action_from_json(const nlohmann::json& a, const std::string& a
     out.brush = brush;
   }
   for (auto [key, field] : {std::pair{"export_csv", &out.export_csv}, std::pair{"export_plot", &out.export_plot},
-                            std::pair{"bookmark", &out.bookmark}, std::pair{"recall", &out.recall}}) {
+                            std::pair{"bookmark", &out.bookmark}, std::pair{"recall", &out.recall},
+                            std::pair{"export_tf", &out.export_tf},
+                            std::pair{"export_tf_paraview", &out.export_tf_paraview}}) {
     if (!a.contains(key)) continue;
     auto s = string_at(a, key, at);
     if (!s) return s.error();
     if (s->empty()) return make_error(at + "." + key + ": must not be empty");
     *field = *s;
+  }
+  if (a.contains("tf_points")) {
+    auto tf = transfer_function_from_json({{"points", a["tf_points"]}}, at + ".tf_points");
+    if (!tf) return tf.error();
+    out.tf_points = tf->points;
+  }
+  if (a.contains("tf_point")) {
+    auto edit = tf_point_edit(a["tf_point"], at + ".tf_point");
+    if (!edit) return edit.error();
+    out.tf_point = *edit;
+  }
+  for (auto [key, field] : {std::pair{"tf_undo", &out.tf_undo}, std::pair{"tf_redo", &out.tf_redo}}) {
+    if (!a.contains(key)) continue;
+    if (!a[key].is_number_unsigned() || a[key].get<std::uint64_t>() < 1 || a[key].get<std::uint64_t>() > 256) {
+      return make_error(at + "." + key + ": expected a number of steps, 1..256");
+    }
+    *field = a[key].get<unsigned>();
   }
   return out;
 }

@@ -13,6 +13,13 @@
 // t1] along the axis, 0 = bottom, 1 = top}), clear_brushes, export_csv,
 // export_plot, bookmark (save the current view under a name), recall
 // (a bookmark's name). Unknown keys are errors naming the action.
+// Transfer-function editor (head/gui/tf_editor_model.hpp), applied in this
+// order within an action: tf (a preset or file, loaded into the editor),
+// tf_points (all points: [[v, r, g, b, a], ...], valid), tf_point (one edit:
+// {"add": [v, r, g, b, a]}, {"move": [index, v, alpha]}, {"delete": index},
+// {"colour": [index, r, g, b]}), tf_undo / tf_redo (steps), then
+// export_tf (voltune JSON of the head's TF, with its name) and
+// export_tf_paraview (a ParaView preset file).
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -20,7 +27,10 @@
 
 #include <nlohmann/json.hpp>
 
+#include <glm/vec3.hpp>
+
 #include "common/result.hpp"
+#include "common/transfer_function.hpp"
 #include "head/wall/session_script.hpp"
 
 namespace voltune::gui {
@@ -28,6 +38,13 @@ namespace voltune::gui {
 struct ScriptBrush {
   std::string axis;
   double t0 = 0.0, t1 = 1.0;
+};
+
+struct TfPointEdit {
+  enum class Kind { Add, Move, Delete, Colour } kind = Kind::Add;
+  std::size_t index = 0;            // move, delete, colour
+  double value = 0.0, alpha = 0.0;  // add, move
+  glm::dvec3 rgb{0.0};              // add, colour
 };
 
 struct GuiAction {
@@ -43,6 +60,10 @@ struct GuiAction {
   bool clear_brushes = false;
   std::optional<std::string> export_csv, export_plot;
   std::optional<std::string> bookmark, recall;
+  std::optional<std::vector<TfPoint>> tf_points;
+  std::optional<TfPointEdit> tf_point;
+  unsigned tf_undo = 0, tf_redo = 0;
+  std::optional<std::string> export_tf, export_tf_paraview;
 };
 
 // Actions sorted by frame (stable: same-frame actions keep file order).

@@ -79,22 +79,12 @@ bool param_widget(const ParamRow& row, RenderParams& p) {
 
 }  // namespace
 
-ParameterRequest parameter_panel(RenderParams& p, std::string& tf_preset, const WallLink& link) {
+ParameterRequest parameter_panel(RenderParams& p, const WallLink& link) {
   ParameterRequest req;
   for (const auto& row : render_param_table()) {
     if (row.in_gui()) req.params_changed |= param_widget(row, p);
   }
-
-  const auto presets = transfer_function_presets();
-  if (ImGui::BeginCombo("transfer function", tf_preset.c_str())) {
-    for (const auto& name : presets) {
-      if (ImGui::Selectable(name.c_str(), name == tf_preset)) {
-        tf_preset = name;
-        req.tf_changed = true;
-      }
-    }
-    ImGui::EndCombo();
-  }
+  // The transfer function has a section of its own (tf_editor_panel.hpp).
 
   req.capture_reference = ImGui::Button("capture reference");
   ImGui::SameLine();

@@ -16,11 +16,10 @@ namespace voltune::gui {
 // The knobs of the ray caster and the scene.
 struct ParameterRequest {
   bool params_changed = false;
-  bool tf_changed = false;
   bool capture_reference = false;
   bool clear_measurements = false;
 };
-ParameterRequest parameter_panel(RenderParams& params, std::string& tf_preset, const WallLink& link);
+ParameterRequest parameter_panel(RenderParams& params, const WallLink& link);
 
 // Views of interest. Returns a pose to go to when one was recalled.
 struct BookmarkPanelState {

@@ -1,12 +1,15 @@
 #!/usr/bin/python3
 """Checks a screenshot of `voltune-head gui` (tests/gui/gui_demo_test.sh).
 
-Usage: check_screenshot.py SHOT.png   (reads SHOT.png.json, the layout the GUI wrote)
+Usage: check_screenshot.py SHOT.png [--empty-preview]
+       (reads SHOT.png.json, the layout the GUI wrote)
 
 - the window is not blank or a single colour;
 - the wall preview (where the plot does not cover it) shows the volume: many
   pixels that are neither the black background nor the overlays' node colours,
   in many different colours;
+  with --empty-preview the opposite: (almost) nothing but the background and
+  the overlays (a fully transparent transfer function, tests/gui/tf_editor_test.sh);
 - the plot area holds poly-lines in the node colours (at least three nodes).
 
 Only the standard library and numpy: the PNG is decoded here (zlib + filters).
@@ -78,6 +81,7 @@ def region(img, rect):
 
 def main():
     path = sys.argv[1]
+    empty_preview = "--empty-preview" in sys.argv[2:]
     layout = json.load(open(path + ".json"))
     img = read_png(path)
     h, w, _ = img.shape
@@ -112,7 +116,10 @@ def main():
         distinct = len(np.unique(pixels[volume], axis=0)) if volume.any() else 0
         frac = volume.mean()
         print(f"  preview: {len(pixels)} px visible, {100 * frac:.1f}% volume-like, {distinct} distinct colours there")
-        if frac < 0.02 or distinct < 200:
+        if empty_preview:
+            if frac > 0.005:
+                failures.append(f"the preview should show only the background ({100 * frac:.2f}% volume-like pixels)")
+        elif frac < 0.02 or distinct < 200:
             failures.append(f"the preview shows no volume ({100 * frac:.2f}% volume-like pixels, {distinct} colours)")
 
     if not layout.get("plot"):
