@@ -31,11 +31,15 @@ namespace voltune {
 // badly to the next sampleDist step. A support without the per-iteration
 // term pays one extra parameter: when the window cannot tell the terms
 // apart, the model falls back to time proportional to the work, the
-// multiplicative model docs/study.md measured the counts to follow. Heavy
-// outliers (a frame slowed 2x by another job) are not trimmed: with the
-// forgetting factor they leave the fit within ~20 frames, and a robust
-// (e.g. Huber) reweighting would need a scale estimate that the 25 % frame
-// spread here makes no better than the plain one.
+// multiplicative model docs/study.md measured the counts to follow.
+//
+// The model (CostModel, not fit_cost) is robust to the heavy tail of this
+// machine's frame times (a frame slowed 10x by another job, or by a pipeline
+// compiled for a new toggle): after the first fit, frames more than
+// outlier_sigmas robust standard deviations off (scale from the median
+// absolute relative residual, which the outliers cannot inflate) are left
+// out and the fit repeated once. On the measured runs this took the median
+// error on unchanged frames from 26 % to the values in docs/study.md.
 namespace {
 
 constexpr int kTerms = 4;  // iterations, non_empty, pixels, fixed
@@ -210,12 +214,27 @@ void CostModel::refit(Toggles& t) const {
     s.weight = std::pow(options_.forgetting, static_cast<double>(newest - f.order));
     samples.push_back(s);
   }
+  t.fit = robust_fit(std::move(samples));
+}
+
+std::optional<CostFit> CostModel::robust_fit(std::vector<CostSample> samples) const {
   auto fit = fit_cost(samples);
-  if (fit) {
-    t.fit = *fit;
-  } else {
-    t.fit.reset();
+  if (!fit) return std::nullopt;
+  if (!(options_.outlier_sigmas > 0.0) || samples.size() <= options_.min_fit_frames) return *fit;
+  std::vector<double> abs_res;
+  for (const CostSample& s : samples) abs_res.push_back(std::abs(fit->coefficients.predict(s.counts) - s.ms) / s.ms);
+  std::vector<double> sorted = abs_res;
+  std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2), sorted.end());
+  const double sigma = 1.4826 * sorted[sorted.size() / 2];
+  if (!(sigma > 0.0)) return *fit;
+  std::vector<CostSample> kept;
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    if (abs_res[i] <= options_.outlier_sigmas * sigma) kept.push_back(samples[i]);
   }
+  if (kept.size() == samples.size() || kept.size() < options_.min_fit_frames) return *fit;
+  auto again = fit_cost(kept);
+  if (!again) return *fit;
+  return *again;
 }
 
 std::optional<CostFit> CostModel::fit_all() const {
@@ -234,9 +253,7 @@ std::optional<CostFit> CostModel::fit_all() const {
     s.weight = std::pow(options_.forgetting, static_cast<double>(newest - f->order));
     samples.push_back(s);
   }
-  auto fit = fit_cost(samples);
-  if (!fit) return std::nullopt;
-  return *fit;
+  return robust_fit(std::move(samples));
 }
 
 std::optional<CostFit> CostModel::fit_for(const RenderParams& params) const {

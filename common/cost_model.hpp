@@ -92,6 +92,10 @@ struct CostModelOptions {
   std::size_t window = 32;            // frames kept per toggle state
   double forgetting = 0.9;            // weight of a frame k frames old: forgetting^k (follows drift)
   std::size_t min_fit_frames = 4;     // a toggle state's own fit needs this many frames, else all frames are used
+  // After a first fit, frames whose relative residual exceeds this many
+  // robust standard deviations (1.4826 x the median absolute residual) are
+  // left out and the fit repeated once (0: off). See cost_model.cpp.
+  double outlier_sigmas = 2.5;
 };
 
 // The counts and time of a record as the model reads them, or why it cannot
@@ -131,6 +135,7 @@ class CostModel {
   };
   std::optional<CostFit> fit_all() const;
   void refit(Toggles& t) const;
+  std::optional<CostFit> robust_fit(std::vector<CostSample> samples) const;
 
   CostModelOptions options_;
   std::map<std::string, Toggles> toggles_;

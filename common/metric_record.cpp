@@ -174,6 +174,7 @@ json to_json(const MetricRecord& r) {
       {"frame_ms_max", optional_json(r.frame_ms_max)},
       {"time_ms_min", optional_json(r.time_ms_min)},
       {"time_ms_max", optional_json(r.time_ms_max)},
+      {"predicted_ms", optional_json(r.predicted_ms)},
   };
 }
 
@@ -236,6 +237,8 @@ Result<MetricRecord> metric_record_from_json(const json& j, const std::string& w
   r.frame_ms_max = f.measured_or_null("frame_ms_max");
   r.time_ms_min = f.measured_or_null("time_ms_min");
   r.time_ms_max = f.measured_or_null("time_ms_max");
+  // Added after version 1's first files: absent reads as null.
+  if (f.has("predicted_ms")) r.predicted_ms = f.measured_or_null("predicted_ms");
   if (!f.ok()) return f.error();
   if (Status s = check_util(r, what); !s.ok()) return s.error();
   return r;
@@ -330,6 +333,7 @@ Status check_wire_ranges(const MetricRecord& r) {
   c.number("frame_ms_max", r.frame_ms_max, 0.0, kMaxMs);
   c.number("time_ms_min", r.time_ms_min, 0.0, kMaxMs);
   c.number("time_ms_max", r.time_ms_max, 0.0, kMaxMs);
+  c.number("predicted_ms", r.predicted_ms, 0.0, kMaxMs);
   return c.status();
 }
 

@@ -72,6 +72,11 @@ struct MetricRecord {
   // repeated renders of one view (render --repeat): statistics over `frames`
   std::uint32_t frames = 1;
   std::optional<double> frame_ms_min, frame_ms_max, time_ms_min, time_ms_max;
+
+  // The head's cost model (common/cost_model.hpp): the time it predicted for
+  // this node and setting when it asked the frame, before the frame was
+  // rendered (absent: no prediction yet, or written before the field existed).
+  std::optional<double> predicted_ms;
 };
 
 // JSON has no infinity: +inf is written as the string "inf" (and -inf as

@@ -140,10 +140,17 @@ const std::vector<Column>& columns() {
     std::vector<Column> out(std::begin(kBeforeParams), std::end(kBeforeParams));
     for (const auto key : kV1ParamOrder) add_param_columns(*find_param(key), out);
     out.insert(out.end(), std::begin(kAfterParams), std::end(kAfterParams));
+    // Later parameters and fields in the order they were added: the
+    // parameters that predate predicted_ms, predicted_ms, then any parameter
+    // the table gains after it.
+    constexpr std::string_view kBeforePredicted[] = {"opacityTable", "preintegrated"};
+    const auto listed = [](const auto& list, std::string_view key) {
+      return std::find(std::begin(list), std::end(list), key) != std::end(list);
+    };
+    for (const auto key : kBeforePredicted) add_param_columns(*find_param(key), out);
+    out.push_back({"predicted_ms", ""});
     for (const auto& row : render_param_table()) {
-      if (std::find(std::begin(kV1ParamOrder), std::end(kV1ParamOrder), row.key) == std::end(kV1ParamOrder)) {
-        add_param_columns(row, out);
-      }
+      if (!listed(kV1ParamOrder, row.key) && !listed(kBeforePredicted, row.key)) add_param_columns(row, out);
     }
     return out;
   }();

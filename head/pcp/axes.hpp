@@ -51,8 +51,10 @@ enum class AxisId : std::uint8_t {
   Psnr,
   Mssim,
   Ssim,
+  // the head's cost model (hidden by default)
+  PredictedMs,
 };
-inline constexpr std::size_t kAxisCount = static_cast<std::size_t>(AxisId::Ssim) + 1;
+inline constexpr std::size_t kAxisCount = static_cast<std::size_t>(AxisId::PredictedMs) + 1;
 constexpr std::size_t index_of(AxisId id) { return static_cast<std::size_t>(id); }
 
 // The axis of a plotted parameter by its axis name ("sampleDist", "pregrad").

@@ -120,6 +120,22 @@ struct StepStats {
   std::vector<MetricRecord> records;
 };
 
+// The cost model's error over the records that carry a prediction:
+// |predicted_ms - t| / t with t the time the model predicts (time_ms, else frame_ms).
+std::vector<double> prediction_errors(const std::vector<MetricRecord>& records) {
+  std::vector<double> out;
+  for (const auto& r : records) {
+    const double t = r.time_ms ? *r.time_ms : r.frame_ms;
+    if (r.predicted_ms && std::isfinite(t) && t > 0.0) out.push_back(std::abs(*r.predicted_ms - t) / t);
+  }
+  return out;
+}
+
+nlohmann::json prediction_json(const std::vector<double>& errors) {
+  if (errors.empty()) return nullptr;
+  return {{"frames", errors.size()}, {"median", median(errors)}, {"p90", percentile(errors, 90.0)}};
+}
+
 nlohmann::json quality_json(const std::vector<MetricRecord>& records) {
   // Pool the tiles' squared errors: mse = 255^2 / 10^(psnr / 10) per tile.
   double sse = 0.0, pixels = 0.0, mssim = 0.0, mssim_area = 0.0;
@@ -297,6 +313,11 @@ class BatchRun {
       }
       params = *p;
       if (step.camera_given) path = step.camera_path;
+      if (step.transfer_function) {
+        protocol::State next = session_->state();
+        next.transfer_function = *step.transfer_function;
+        session_->set_state(next);
+      }
       for (std::uint32_t f = 0; f < step.frames && StopSignals::caught() == 0 && !step_failed_; ++f) {
         const double t = step.frames > 1 ? static_cast<double>(f) / (step.frames - 1) : 0.0;
         if (!run_frame(step, f, camera_at(interpolate(path, t), box_), params)) break;
@@ -376,10 +397,12 @@ class BatchRun {
                                   {"lock_overhead_ms_p99", percentile(st.lock_overhead_ms, 99.0)},
                                   {"records", st.records.size()},
                                   {"quality", quality_json(st.records)},
+                                  {"prediction_error", prediction_json(prediction_errors(st.records))},
                                   {"lost", st.lost},
                                   {"failed", st.failed}});
     }
     summary["lock_overhead_ms"] = {{"median", median(all_overhead)}, {"p99", percentile(all_overhead, 99.0)}};
+    summary["prediction_error"] = prediction_json(all_prediction_errors());
     for (const auto& n : session_->nodes()) {
       summary["nodes"].push_back({{"id", n.id},
                                   {"live", n.live},
@@ -398,6 +421,15 @@ class BatchRun {
     return t;
   }
 
+  std::vector<double> all_prediction_errors() const {
+    std::vector<double> all;
+    for (const auto& st : steps_) {
+      const auto e = prediction_errors(st.records);
+      all.insert(all.end(), e.begin(), e.end());
+    }
+    return all;
+  }
+
   void print(const Totals& t) const {
     std::printf("voltune-head: %s, %llu frames on %zu nodes -> %s/{metrics.jsonl,wall.png,summary.json}\n",
                 wall_.name.c_str(), static_cast<unsigned long long>(last_frame_), wall_.nodes.size(),
@@ -414,6 +446,10 @@ class BatchRun {
     std::printf("records missing: %llu; nodes lost: %s; never joined: %s; frames failed: %s\n",
                 static_cast<unsigned long long>(t.records_missing), t.any_lost ? "yes" : "no",
                 nj.empty() ? "none" : nj.c_str(), t.any_failed ? "yes" : "no");
+    if (const auto e = all_prediction_errors(); !e.empty()) {
+      std::printf("cost model: %zu records predicted; |predicted - time| / time: median %.1f %%, p90 %.1f %%\n",
+                  e.size(), 100.0 * median(e), 100.0 * percentile(e, 90.0));
+    }
     if (stop_signal_ != 0) {
       std::printf("stopped by %s after %llu of %llu frames\n", stop_signal_ == SIGINT ? "SIGINT" : "SIGTERM",
                   static_cast<unsigned long long>(last_frame_), static_cast<unsigned long long>(total_frames_));

@@ -293,7 +293,19 @@ void WallSession::on_record(NodeState& node, const protocol::Record& m) {
   node.last_seen = Clock::now();
   f->recorded.insert(node.id);
   ++records_accepted_;
-  if (sinks_.record) sinks_.record(m.record);
+  // The prediction made when the frame was asked (the node's own value, if
+  // it sent one, is not the head's and is replaced), then the model learns
+  // from the frame (a record without counters or time is ignored by it).
+  MetricRecord record = m.record;
+  const auto predicted = f->predicted_ms.find(node.id);
+  record.predicted_ms = predicted != f->predicted_ms.end() ? std::optional<double>(predicted->second) : std::nullopt;
+  (void)cost_models_[node.id].observe(record);
+  if (sinks_.record) sinks_.record(record);
+}
+
+const CostModel* WallSession::cost_model(const std::string& node) const {
+  const auto it = cost_models_.find(node);
+  return it != cost_models_.end() ? &it->second : nullptr;
 }
 
 void WallSession::on_tile_image(NodeState& node, const protocol::TileImage& m) {
@@ -514,6 +526,11 @@ std::uint64_t WallSession::request_frame(protocol::ImageRequest want_image, std:
     n.last_seen = std::max(n.last_seen, p.published);
     n.last_frame_asked = p.outcome.frame_id;
     asked.asked.insert(n.id);
+    if (const auto model = cost_models_.find(n.id); model != cost_models_.end()) {
+      if (auto predicted = model->second.predict(state_->params, tile_view(wall_, index_of(n)))) {
+        asked.predicted_ms[n.id] = predicted->ms;
+      }
+    }
   }
   publish(std::string(protocol::kTopicAll), protocol::Frame{session_id_, p.outcome.frame_id, state_->state_seq,
                                                            want_image, asked.preview_width});

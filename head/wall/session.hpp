@@ -23,6 +23,7 @@
 
 #include <zmq.hpp>
 
+#include "common/cost_model.hpp"
 #include "common/metric_record.hpp"
 #include "common/net/curve.hpp"
 #include "common/protocol.hpp"
@@ -131,6 +132,11 @@ class WallSession {
   std::uint64_t next_frame_id() const { return next_frame_; }
   const std::string& session_id() const { return session_id_; }
   const WallConfig& wall() const { return wall_; }
+  // Each node's cost model (common/cost_model.hpp): request_frame predicts
+  // the node's time for the state asked, the node's record of that frame
+  // carries the prediction as predicted_ms, then updates the model. nullptr
+  // before the node's first record.
+  const CostModel* cost_model(const std::string& node) const;
 
   // How many frames back the head still takes frame_done, records and images.
   static constexpr std::uint64_t kFrameWindow = 1024;
@@ -142,6 +148,7 @@ class WallSession {
     protocol::ImageRequest want_image = protocol::ImageRequest::None;
     std::uint32_t preview_width = 256;
     std::set<std::string> asked, done, failed, recorded, imaged;
+    std::map<std::string, double> predicted_ms;  // node -> the cost model's time for this frame, when it had one
     bool complete() const;
   };
 
@@ -191,6 +198,7 @@ class WallSession {
   std::uint64_t next_frame_ = 1;
   std::map<std::uint64_t, AskedFrame> asked_;  // frames of the last kFrameWindow still expecting answers
   std::map<std::string, double> frame_ms_;     // node -> frame_ms of the pending frame
+  std::map<std::string, CostModel> cost_models_;  // node -> its cost model
   std::uint64_t records_expired_ = 0, records_accepted_ = 0;
   std::chrono::steady_clock::time_point last_state_broadcast_{};
 

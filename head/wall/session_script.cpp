@@ -116,7 +116,9 @@ Result<SessionScript> session_script_from_json(const nlohmann::json& j, const st
     const auto& s = j["steps"][i];
     const std::string at = what + ".steps[" + std::to_string(i) + "]";
     if (!s.is_object()) return make_error(at + ": must be an object");
-    if (auto k = check_keys(s, {"name", "camera", "camera_path", "params", "capture_reference", "frames"}, at); !k) {
+    if (auto k = check_keys(s, {"name", "camera", "camera_path", "params", "transfer_function", "capture_reference",
+                                "frames"}, at);
+        !k) {
       return k.error();
     }
     SessionStep step;
@@ -142,6 +144,13 @@ Result<SessionScript> session_script_from_json(const nlohmann::json& j, const st
       if (!p) return p.error();
       step.camera_path = *p;
       step.camera_given = true;
+    }
+    if (s.contains("transfer_function")) {
+      const auto& t = s["transfer_function"];
+      auto step_tf = t.is_string() ? load_transfer_function(t.get<std::string>())
+                                   : transfer_function_from_json(t, at + ".transfer_function");
+      if (!step_tf) return make_error(at + ".transfer_function: " + step_tf.error().message);
+      step.transfer_function = *step_tf;
     }
     step.params_override = s.value("params", nlohmann::json::object());
     if (!step.params_override.is_object()) return make_error(at + ".params: must be an object");

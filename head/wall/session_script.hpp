@@ -7,7 +7,8 @@
 //  "preview_width": 540, "wall_image": {"width": 1080},
 //  "steps": [{"name": "side", "camera": "orbit:0,10", "params": {"sampleDist": 1},
 //             "capture_reference": true, "frames": 5},
-//            {"name": "fly", "camera_path": ["orbit:0,10", "orbit:90,30"], "frames": 20}]}
+//            {"name": "fly", "camera_path": ["orbit:0,10", "orbit:90,30"], "frames": 20},
+//            {"name": "other TF", "transfer_function": "ct-bone", "frames": 3}]}
 //
 // `params` objects are partial: the keys given override the current values.
 // Unknown keys are errors, naming the field.
@@ -34,6 +35,7 @@ struct SessionStep {
   std::vector<OrbitSpec> camera_path;  // 1 entry: a fixed camera; more: interpolated over the frames
   bool camera_given = false;
   nlohmann::json params_override;      // partial RenderParams (object, maybe empty)
+  std::optional<TransferFunction> transfer_function;  // from this step on (a preset name or an object)
   bool capture_reference = false;
   std::uint32_t frames = 1;
 };

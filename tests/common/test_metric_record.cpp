@@ -72,6 +72,7 @@ MetricRecord full_record() {
   r.frame_ms_max = 18.5;
   r.time_ms_min = 11.0;
   r.time_ms_max = 13.75;
+  r.predicted_ms = 11.5;
   return r;
 }
 
@@ -155,6 +156,7 @@ void check_same(const MetricRecord& a, const MetricRecord& b) {
   CHECK(a.frame_ms_max == b.frame_ms_max);
   CHECK(a.time_ms_min == b.time_ms_min);
   CHECK(a.time_ms_max == b.time_ms_max);
+  CHECK(a.predicted_ms == b.predicted_ms);
 }
 
 // The error message of reading `j`, or "" when it reads.
@@ -188,7 +190,7 @@ TEST_CASE("A minimal metric record writes nulls and reads them as absent", "[com
   for (const char* key : {"gpu_start_ns", "gpu_end_ns", "time_ms", "upscale_ms", "util", "rays", "samples",
                           "non_empty", "ert_rays", "ert_percent", "td", "iterations", "psnr", "mssim", "ssim",
                           "mssim_scales", "reference_ms", "frame_ms_min", "frame_ms_max", "time_ms_min",
-                          "time_ms_max"}) {
+                          "time_ms_max", "predicted_ms"}) {
     INFO(key);
     REQUIRE(j.contains(key));
     CHECK(j[key].is_null());
@@ -205,7 +207,7 @@ TEST_CASE("The metric record JSON has exactly the documented keys", "[common.rec
       "tile", "lowres", "params", "time_ms", "upscale_ms", "frame_ms", "breakdown", "util", "util_source",
       "rays", "samples", "non_empty", "ert_rays", "ert_percent", "td", "iterations", "psnr", "mssim", "ssim",
       "mssim_scales", "reference", "reference_ms", "frames", "frame_ms_min", "frame_ms_max", "time_ms_min",
-      "time_ms_max"};
+      "time_ms_max", "predicted_ms"};
   const json j = to_json(full_record());
   std::set<std::string> keys;
   for (const auto& item : j.items()) keys.insert(item.key());
@@ -217,6 +219,28 @@ TEST_CASE("The metric record JSON has exactly the documented keys", "[common.rec
   CHECK(j["camera"] == full_record().camera.to_json());
   CHECK(j["params"] == full_record().params.to_json());
   CHECK(j["breakdown"].size() == 6);
+}
+
+TEST_CASE("predicted_ms: absent in older records reads as null, and is checked on the wire", "[common.record]") {
+  json j = to_json(full_record());
+  REQUIRE(j["predicted_ms"] == 11.5);
+  j.erase("predicted_ms");  // a record written before the field existed
+  const auto old = metric_record_from_json(j, "src:1");
+  REQUIRE(old.ok());
+  CHECK_FALSE(old->predicted_ms.has_value());
+  CHECK(to_json(*old)["predicted_ms"].is_null());
+  CHECK(error_of(with(full_record(), json::json_pointer("/predicted_ms"), "fast")).find("predicted_ms") !=
+        std::string::npos);
+  MetricRecord wire;
+  wire.frame_id = 1;
+  wire.view = {240, 410, {0, 0, 240, 410}};
+  wire.lowres = low_res_grid(wire.view, 1.0);
+  wire.predicted_ms = 20.0;
+  CHECK(check_wire_ranges(wire).ok());
+  wire.predicted_ms = -1.0;
+  const auto s = check_wire_ranges(wire);
+  REQUIRE_FALSE(s.ok());
+  CHECK(s.error().message.find("predicted_ms") != std::string::npos);
 }
 
 TEST_CASE("64-bit counters round-trip exactly", "[common.record]") {

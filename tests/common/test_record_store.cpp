@@ -76,6 +76,7 @@ MetricRecord populated() {
   r.frame_ms_max = 2.0;
   r.time_ms_min = 1.0;
   r.time_ms_max = 2.0;
+  r.predicted_ms = 13.5;
   return r;
 }
 
@@ -253,8 +254,10 @@ TEST_CASE("CSV columns cover every field once", "[common.record]") {
   // v1's columns end with time_ms_max; parameters added since follow it.
   const auto v1_end = std::find(columns.begin(), columns.end(), "time_ms_max");
   REQUIRE(v1_end != columns.end());
-  CHECK(std::all_of(v1_end + 1, columns.end(), [](const std::string& c) { return c.rfind("params.", 0) == 0; }));
-  CHECK(columns.back() == "params.preintegrated");
+  // Then the parameters added since, then predicted_ms (the last field added).
+  CHECK(std::all_of(v1_end + 1, columns.end() - 1, [](const std::string& c) { return c.rfind("params.", 0) == 0; }));
+  CHECK(columns.end()[-2] == "params.preintegrated");
+  CHECK(columns.back() == "predicted_ms");
   // One column per leaf of the JSON, less the constant clock; the notes are one cell.
   json flat = to_json(populated());
   flat.erase("clock");
@@ -306,9 +309,10 @@ TEST_CASE("CSV: header, quoting, infinities and empty cells", "[common.record]")
   CHECK(row[column("params.lighting.shininess")] == "32.0");
   CHECK(row[column("breakdown.present_ms")] == "0.0");
   CHECK(row[column("util_source")] == "cpu");
+  CHECK(row[column("predicted_ms")] == "13.5");
 
   for (const char* absent : {"gpu_start_ns", "time_ms", "util", "samples", "psnr", "mssim_scales",
-                             "reference", "frame_ms_min", "time_ms_max", "variant_notes"}) {
+                             "reference", "frame_ms_min", "time_ms_max", "variant_notes", "predicted_ms"}) {
     INFO(absent);
     CHECK(empty_row[column(absent)].empty());
   }

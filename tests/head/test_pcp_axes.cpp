@@ -29,7 +29,7 @@ TEST_CASE("axis table covers every axis once, in id order", "[head.pcp]") {
     keys.insert(std::string(defs[i].key));
   }
   CHECK(keys.size() == kAxisCount);
-  CHECK(kAxisCount == 26);  // 12 metrics, 12 parameters, frame, node
+  CHECK(kAxisCount == 27);  // 13 metrics (predicted_ms last), 12 parameters, frame, node
   CHECK(axis_by_key("essGrid") == param_axis("essGrid"));
   CHECK(axis_by_key("pregrad") == param_axis("pregrad"));
   CHECK(axis_by_key("time_ms") == AxisId::TimeMs);
@@ -61,6 +61,11 @@ TEST_CASE("extract_values reads every axis of a record once", "[head.pcp]") {
   CHECK(std::isnan(v[index_of(AxisId::Util)]));
   CHECK(v[index_of(AxisId::Psnr)] == kInf);
   CHECK(v[index_of(AxisId::Ssim)] == 0.93);
+  CHECK(std::isnan(v[index_of(AxisId::PredictedMs)]));  // no prediction in this record
+  r.predicted_ms = 9.5;
+  CHECK(extract_values(r, 3)[index_of(AxisId::PredictedMs)] == 9.5);
+  CHECK(axis_by_key("predicted_ms") == AxisId::PredictedMs);
+  CHECK_FALSE(default_axis_settings(AxisId::PredictedMs).visible);
 }
 
 TEST_CASE("default axis order and the visible subset", "[head.pcp]") {
