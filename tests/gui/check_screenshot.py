@@ -117,8 +117,10 @@ def main():
         frac = volume.mean()
         print(f"  preview: {len(pixels)} px visible, {100 * frac:.1f}% volume-like, {distinct} distinct colours there")
         if empty_preview:
-            if frac > 0.005:
-                failures.append(f"the preview should show only the background ({100 * frac:.2f}% volume-like pixels)")
+            # The overlays' text and anti-aliased borders stay: a few %, in few colours.
+            if frac > 0.02 or distinct > 64:
+                failures.append(f"the preview should show only the background ({100 * frac:.2f}% volume-like "
+                                f"pixels, {distinct} colours)")
         elif frac < 0.02 or distinct < 200:
             failures.append(f"the preview shows no volume ({100 * frac:.2f}% volume-like pixels, {distinct} colours)")
 

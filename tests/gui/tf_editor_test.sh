@@ -4,7 +4,7 @@
 # layer), a GUI script with a burst of TF edits (add, move, colour, delete,
 # undo, redo over several wall frames, several within one), then a last edit
 # that makes the TF fully transparent. Checks: the records before the burst
-# name the preset and show the volume (non_empty > 0); every node's records
+# name the preset and show the volume (non_empty > 0 on the wall); every node's records
 # after the burst name the head's final TF (the name the head exported,
 # BASE*HASH with HASH recomputed here from the points) with non_empty = 0;
 # the screenshot's preview shows only the background; the head saw each
@@ -95,9 +95,12 @@ if not (isinstance(pv, list) and pv and "RGBPoints" in pv[0]): fail.append("the 
 
 before = rows("before.csv")
 if not before: fail.append("no records before the burst")
+shown = {}
 for r in before:
     if r["transfer_function"] != "jet": fail.append(f"before the burst: node {r['node']} frame {r['frame_id']} names '{r['transfer_function']}'")
-    elif int(r["non_empty"] or 0) <= 0: fail.append(f"before the burst: node {r['node']} frame {r['frame_id']} non_empty = {r['non_empty']}")
+    shown[r["frame_id"]] = shown.get(r["frame_id"], 0) + int(r["non_empty"] or 0)
+for frame, n in sorted(shown.items()):  # a node's tile may be empty (the jet misses the left one), the wall's not
+    if n <= 0: fail.append(f"before the burst: frame {frame} has non_empty = 0 on every node")
 
 after = rows("after.csv")
 last = {}
