@@ -143,7 +143,7 @@ TEST_CASE("Undo and redo restore the points, the selection and the name exactly"
   CHECK_FALSE(m.can_redo());
 }
 
-TEST_CASE("A gesture (a drag) is one undo step; an empty one is none", "[gui.tf]") {
+TEST_CASE("A gesture (a drag) is one undo step and an empty one is none", "[gui.tf]") {
   TfEditorModel m(jet());
   const TransferFunction before = m.tf();
   m.begin_gesture();
@@ -189,7 +189,7 @@ TEST_CASE("Hit testing picks the nearest point within the radius", "[gui.tf]") {
   CHECK_FALSE(m.hit(0.0, 0.0, 0.0, 0.05));
 }
 
-TEST_CASE("The histogram bins a known volume's normalised values; log heights", "[gui.tf]") {
+TEST_CASE("The histogram bins a known volume's normalised values with log heights", "[gui.tf]") {
   // uint8, value range 0..255: normalised = stored / 255.
   Volume v;
   v.dims = {10, 10, 1};

@@ -85,7 +85,7 @@ TEST_CASE("The pre-integration table: entries against the exact integral, emptin
         const glm::dvec4 exact = preintegrate_segment([&](double v) { return tf.evaluate(v); }, f, b, len,
                                                       64 + static_cast<std::uint32_t>(std::abs(b - f) * 65536));
         const glm::vec4 e = t.texels[std::size_t{j} * 256 + i];
-        worst = std::max(worst, std::abs(e.a - exact.a));
+        worst = std::max(worst, std::abs(static_cast<double>(e.a) - exact.a));
         if ((e.a > 0.0f) != visible(tf, std::min(f, b), std::max(f, b))) ++empty_mismatch;
       }
     }

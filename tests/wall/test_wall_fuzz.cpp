@@ -90,7 +90,7 @@ std::string forged_record_message(std::mt19937_64& rng, const RecordsSideContext
                                              ~std::uint64_t{0}};
   const std::string node = pick(rng, nodes), session = pick(rng, sessions);
   std::uint64_t frame = pick(rng, frames);
-  unsigned type = rng() % 7;
+  unsigned type = static_cast<unsigned>(rng() % 7);
   if (node == c.own_node) {
     if (frame == c.frame) frame += 1000;
     if (type == 0) type = 1;
