@@ -67,20 +67,22 @@ bool visible_between(const TransferFunction& tf, double lo, double hi) {
 }
 
 glm::vec4 table_entry(const FineTf& fine, const TransferFunction& tf, double front, double back, double length) {
+  // Empty exactly when the TF is 0 all along (decided first: no sub-steps to
+  // integrate), also where the sub-steps' middles would miss a sliver at an
+  // end: emptiness decides skipping.
+  if (!visible_between(tf, std::min(front, back), std::max(front, back))) {
+    return glm::vec4(glm::vec3(tf.evaluate(0.5 * (front + back))), 0.0f);
+  }
   const auto k = static_cast<std::uint32_t>(std::clamp(std::ceil(std::abs(back - front) * 1024.0), 1.0, 1024.0));
   const double h = length / k;
   glm::dvec3 colour(0.0);
   double opacity = 0.0;
-  for (std::uint32_t i = 0; i < k && opacity < 1.0; ++i) {
+  // Past 1 - 1e-12 the rest changes no float of the entry.
+  for (std::uint32_t i = 0; i < k && opacity < 1.0 - 1e-12; ++i) {
     const glm::dvec4 c = fine(front + (back - front) * ((i + 0.5) / k));
     const double a = -std::expm1(-h * c.w);
     colour += (1.0 - opacity) * a * glm::dvec3(c);
     opacity += (1.0 - opacity) * a;
-  }
-  // Empty exactly when the TF is 0 all along, also where the sub-steps'
-  // middles miss a sliver at an end: emptiness decides skipping.
-  if (!visible_between(tf, std::min(front, back), std::max(front, back))) {
-    return glm::vec4(glm::vec3(tf.evaluate(0.5 * (front + back))), 0.0f);
   }
   if (!(opacity > 0.0)) return glm::vec4(glm::vec3(tf.evaluate(0.5 * (front + back))), std::numeric_limits<float>::min());
   return {glm::vec3(colour / opacity), std::max(static_cast<float>(opacity), std::numeric_limits<float>::min())};
