@@ -19,6 +19,8 @@
 #include <string>
 #include <vector>
 
+#include <unistd.h>
+
 #include <nlohmann/json.hpp>
 
 #include "common/paraview_tf.hpp"
@@ -31,8 +33,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// One folder per process: ctest runs the test cases of this file in parallel.
 fs::path test_dir() {
-  const auto dir = fs::temp_directory_path() / "voltune_paraview_tf_test";
+  const auto dir = fs::temp_directory_path() / ("voltune_paraview_tf_test." + std::to_string(::getpid()));
   fs::create_directories(dir);
   return dir;
 }
