@@ -16,21 +16,33 @@ namespace {
 // A reference step at the cap lets 1e-9 through: opaque for every purpose.
 double extinction(double a) { return -std::log1p(-std::clamp(a, 0.0, 1.0 - 1e-9)); }
 
+// Front to back over k equal sub-steps of the linear value ramp: `at(v)`
+// gives (r, g, b, extinction) at value v. Stops once the opacity reaches
+// `enough`. Returns the associated colour and the opacity.
+template <class At>
+glm::dvec4 composite_substeps(const At& at, double front, double back, double length, std::uint32_t k, double enough) {
+  const double h = length / k;
+  glm::dvec3 colour(0.0);
+  double opacity = 0.0;
+  for (std::uint32_t i = 0; i < k && opacity < enough; ++i) {
+    const glm::dvec4 c = at(front + (back - front) * ((i + 0.5) / k));
+    const double a = -std::expm1(-h * c.w);
+    colour += (1.0 - opacity) * a * glm::dvec3(c);
+    opacity += (1.0 - opacity) * a;
+  }
+  return {colour, opacity};
+}
+
 }  // namespace
 
 glm::dvec4 preintegrate_segment(const std::function<glm::dvec4(double)>& tf, double front, double back,
                                 double length, std::uint32_t substeps) {
-  const std::uint32_t k = std::max<std::uint32_t>(substeps, 1);
-  const double h = length / k;
-  glm::dvec3 colour(0.0);
-  double opacity = 0.0;
-  for (std::uint32_t i = 0; i < k && opacity < 1.0; ++i) {
-    const glm::dvec4 c = tf(front + (back - front) * ((i + 0.5) / k));
-    const double a = c.a <= 0.0 ? 0.0 : -std::expm1(-h * extinction(c.a));
-    colour += (1.0 - opacity) * a * glm::dvec3(c);
-    opacity += (1.0 - opacity) * a;
-  }
-  if (opacity > 0.0) return {colour / opacity, opacity};
+  const auto at = [&](double v) {
+    const glm::dvec4 c = tf(v);
+    return glm::dvec4(glm::dvec3(c), extinction(c.a));
+  };
+  const glm::dvec4 s = composite_substeps(at, front, back, length, std::max<std::uint32_t>(substeps, 1), 1.0);
+  if (s.a > 0.0) return {glm::dvec3(s) / s.a, s.a};
   return {glm::dvec3(tf(0.5 * (front + back))), 0.0};
 }
 
@@ -74,18 +86,11 @@ glm::vec4 table_entry(const FineTf& fine, const TransferFunction& tf, double fro
     return glm::vec4(glm::vec3(tf.evaluate(0.5 * (front + back))), 0.0f);
   }
   const auto k = static_cast<std::uint32_t>(std::clamp(std::ceil(std::abs(back - front) * 1024.0), 1.0, 1024.0));
-  const double h = length / k;
-  glm::dvec3 colour(0.0);
-  double opacity = 0.0;
   // Past 1 - 1e-12 the rest changes no float of the entry.
-  for (std::uint32_t i = 0; i < k && opacity < 1.0 - 1e-12; ++i) {
-    const glm::dvec4 c = fine(front + (back - front) * ((i + 0.5) / k));
-    const double a = -std::expm1(-h * c.w);
-    colour += (1.0 - opacity) * a * glm::dvec3(c);
-    opacity += (1.0 - opacity) * a;
-  }
+  const glm::dvec4 s = composite_substeps(fine, front, back, length, k, 1.0 - 1e-12);
+  const double opacity = s.a;
   if (!(opacity > 0.0)) return glm::vec4(glm::vec3(tf.evaluate(0.5 * (front + back))), std::numeric_limits<float>::min());
-  return {glm::vec3(colour / opacity), std::max(static_cast<float>(opacity), std::numeric_limits<float>::min())};
+  return {glm::vec3(glm::dvec3(s) / opacity), std::max(static_cast<float>(opacity), std::numeric_limits<float>::min())};
 }
 
 }  // namespace

@@ -155,7 +155,7 @@ class RayCaster {
   VkDeviceSize shown_offset_ = 0;
   std::uint32_t last_width_ = 0, last_height_ = 0;
   std::optional<TransferFunction> tf_;
-  std::vector<glm::vec4> tf_table_;  // tf_ baked (classifies the bricks; the texture's texels for exponent 1)
+  std::vector<glm::vec4> tf_table_;  // tf_ baked (classifies the bricks; the texture's second half)
   // The texture's first half holds alpha' = 1 - (1 - alpha)^tf_alpha_exponent_
   // (the last sampleDist rendered with the opacity table), its second tf_table_.
   double tf_alpha_exponent_ = 1.0;

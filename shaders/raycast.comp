@@ -183,8 +183,9 @@ void main() {
         vec4 tf = vec4(0.0);
         vec4 packed = vec4(0.0);
         float seg_len = step;
-        // kOpacityTable: the last composited sample, so a shorter last
-        // segment gets its exact share after the loop (nothing follows it).
+        // kOpacityTable, kPreintegrated: the last composited sample, so a
+        // shorter last segment gets its exact share after the loop (nothing
+        // follows it).
         bool tail_composited = false;
         float tail_before = 0.0, tail_a = 0.0, tail_v = 0.0;
         vec3 tail_c = vec3(0.0);
@@ -271,7 +272,7 @@ void main() {
           }
           if (found) {
             ++non_empty;
-            // alpha' = 1 - (1 - alpha)^(seg_len / reference step); exact for alpha = 1.
+            // Without a table: alpha' = 1 - (1 - alpha)^(seg_len / reference step); exact for alpha = 1.
             const float a = (kOpacityTable || kPreintegrated)
                                 ? tf.a
                                 : (tf.a >= 1.0 ? 1.0 : 1.0 - exp2(log2(1.0 - tf.a) * seg_len * frame.march.y));

@@ -94,7 +94,6 @@ TransferLookup::TransferLookup(const TransferFunction& tf, const OracleOptions& 
   }
 }
 
-
 namespace {
 
 // Where a value falls in an n-entry table: linear filter at (v (n - 1) + 0.5) / n
