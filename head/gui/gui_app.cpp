@@ -38,6 +38,7 @@
 #include "head/gui/preview_view.hpp"
 #include "head/gui/tf_editor_model.hpp"
 #include "head/gui/tf_editor_panel.hpp"
+#include "head/gui/tf_latency.hpp"
 #include "head/gui/wall_link.hpp"
 
 
@@ -134,7 +135,6 @@ class GuiApp {
   void apply_tf_script(const GuiAction& a);
   Status export_tf(const std::string& path, bool paraview);
   void send_tf();
-  void track_tf_latency();
   void side_panel(const ScreenRect& area_rect, float width);
   void plot_window(const ScreenRect& area, const ScreenRect& preview);
   void go_back(const pcp::SelectedFrame& frame);
@@ -163,17 +163,7 @@ class GuiApp {
   Histogram histogram_;
   TfEditorPanelState tf_panel_;
   std::uint64_t tf_sent_revision_ = 0;
-  // Edits sent and not yet on every node's record of a frame: the edit to
-  // wall latency (docs/gui.md, "Transfer-function editor").
-  struct TfInFlight {
-    std::string name;
-    Clock::time_point sent;
-    std::uint64_t last_done_frame = 0;  // the last wall frame done when it was sent
-  };
-  std::deque<TfInFlight> tf_in_flight_;
-  std::uint64_t tf_checked_frame_ = 0;
-  std::vector<double> tf_latency_ms_, tf_latency_frames_;
-  std::size_t tf_superseded_ = 0;
+  TfLatency tf_latency_;  // edit to wall
   std::vector<GuiAction> script_;
   std::size_t script_next_ = 0;
   Bookmarks bookmarks_;
@@ -413,39 +403,7 @@ void GuiApp::send_tf() {
     return;  // e.g. an undo back to what was sent
   }
   link_->set_transfer_function(editor_.tf());
-  tf_in_flight_.push_back({editor_.tf().name, Clock::now(), link_->stats().last_frame_id});
-  while (tf_in_flight_.size() > 512) tf_in_flight_.pop_front();
-}
-
-// The first wall frame all of whose nodes' records name a TF sent: that
-// edit (and the ones sent before it, superseded) reached the wall.
-void GuiApp::track_tf_latency() {
-  const std::uint64_t f = link_->plot_frame();
-  if (tf_in_flight_.empty() || f == tf_checked_frame_) return;
-  tf_checked_frame_ = f;
-  const auto records = link_->records_of_frame(f);
-  if (records.size() < wall_.nodes.size()) return;
-  const std::string& name = records.front().transfer_function;
-  for (const auto& r : records) {
-    if (r.transfer_function != name) return;
-  }
-  // The newest sent edit of that name (an undo may send a name again).
-  std::optional<std::size_t> hit;
-  for (std::size_t i = 0; i < tf_in_flight_.size(); ++i) {
-    if (tf_in_flight_[i].name == name) hit = i;
-  }
-  if (!hit) return;
-  const TfInFlight& e = tf_in_flight_[*hit];
-  const double ms = ms_between(e.sent, Clock::now());
-  const double frames = static_cast<double>(f - e.last_done_frame);
-  tf_latency_ms_.push_back(ms);
-  tf_latency_frames_.push_back(frames);
-  tf_superseded_ += *hit;
-  std::fprintf(stderr,
-               "[voltune-head gui] tf '%s' on every node's record of frame %llu: %.1f ms after the edit, "
-               "%.0f wall frame(s) (%zu earlier edit(s) superseded)\n",
-               name.c_str(), static_cast<unsigned long long>(f), ms, frames, *hit);
-  tf_in_flight_.erase(tf_in_flight_.begin(), tf_in_flight_.begin() + static_cast<std::ptrdiff_t>(*hit) + 1);
+  tf_latency_.sent(editor_.tf().name, Clock::now(), link_->stats().last_frame_id);
 }
 
 void GuiApp::side_panel(const ScreenRect& r, float width) {
@@ -731,18 +689,7 @@ nlohmann::json GuiApp::final_stats(const GuiRenderer& renderer) const {
   stats["wall"] = {{"frames_done", link_->stats().frames_done}, {"full_frames", link_->stats().full_frames},
                    {"state_broadcasts", link_->stats().state_broadcasts},
                    {"input_events", link_->stats().input_events}, {"wall_ms_last", link_->stats().wall_ms}};
-  nlohmann::json edits = {{"sent_and_seen", tf_latency_ms_.size()}, {"superseded", tf_superseded_},
-                          {"unseen", tf_in_flight_.size()}, {"final_name", editor_.tf().name}};
-  if (!tf_latency_ms_.empty()) {
-    edits["latency_ms"] = {{"median", median(tf_latency_ms_)},
-                           {"max", *std::max_element(tf_latency_ms_.begin(), tf_latency_ms_.end())},
-                           {"all", tf_latency_ms_}};
-    edits["latency_wall_frames"] = {
-        {"median", median(tf_latency_frames_)},
-        {"max", *std::max_element(tf_latency_frames_.begin(), tf_latency_frames_.end())},
-        {"all", tf_latency_frames_}};
-  }
-  stats["tf_edits"] = edits;
+  stats["tf_edits"] = tf_latency_.stats(editor_.tf().name);
   stats["device"] = renderer.device_name();
   stats["window"] = {renderer.extent().width, renderer.extent().height};
   stats["validation_messages"] = renderer.validation_messages();
@@ -784,7 +731,9 @@ std::optional<int> GuiApp::frame(Window& window, GuiRenderer& renderer) {
                         plot_visible_ ? plot_window_rect_ : ScreenRect{});
   side_panel(layout.area, layout.side);
   send_tf();
-  track_tf_latency();
+  if (const std::uint64_t f = link_->plot_frame(); tf_latency_.wants(f)) {
+    tf_latency_.frame_records(f, link_->records_of_frame(f), wall_.nodes.size(), Clock::now());
+  }
   ImGui::Render();
   upload_preview(renderer, layout.preview);
 
