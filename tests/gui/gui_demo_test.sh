@@ -8,33 +8,8 @@ head_bin=$1
 display_bin=$2
 src=$3
 
-if ! command -v xvfb-run >/dev/null 2>&1; then
-  echo "gui.demo: FAIL: xvfb-run is missing (scripts/install-deps.sh installs xvfb and xauth)" >&2
-  exit 1
-fi
-if ! /usr/bin/python3 -c "import numpy" 2>/dev/null; then
-  echo "gui.demo: FAIL: /usr/bin/python3 with numpy is missing (scripts/install-deps.sh installs python3-numpy)" >&2
-  exit 1
-fi
-export XDG_RUNTIME_DIR=${XDG_RUNTIME_DIR:-$(mktemp -d)}
-work=$(mktemp -d /tmp/voltune-gui-test.XXXXXX)
-cleanup() {
-  local rc=$?
-  if [ $rc -eq 0 ]; then rm -rf "$work"; else echo "gui.demo: kept $work (logs in $work/out/logs)" >&2; fi
-}
-trap cleanup EXIT
-
-# The shipped local wall on ports nobody else holds (tests run in parallel).
-/usr/bin/python3 - "$src/configs/local-5x1.json" "$work/wall.json" <<'PY'
-import json, socket, sys
-wall = json.load(open(sys.argv[1]))
-ports = []
-while len(ports) < 2:
-    s = socket.socket(); s.bind(("127.0.0.1", 0)); p = s.getsockname()[1]; s.close()
-    if p not in ports: ports.append(p)
-wall["head"]["event_port"], wall["head"]["record_port"] = ports
-json.dump(wall, open(sys.argv[2], "w"), indent=1)
-PY
+. "$src/tests/gui/gui_test_setup.sh"
+gui_test_setup gui.demo "$src"
 cat > "$work/script.json" <<JSON
 [{"frame": 0, "params": {"sampleDist": 1.0, "imageFactor": 2}},
  {"frame": 2, "camera": "orbit:25,15,0.5", "bookmark": "test view"},

@@ -1,0 +1,34 @@
+# Sourced by the GUI end-to-end tests: gui_test_setup NAME SRC checks the
+# tools they need, makes $work (kept with its logs when the test fails) and
+# writes $work/wall.json: the shipped local five-node wall on ports nobody
+# else holds (tests run in parallel).
+gui_test_setup() {
+  local name=$1 src=$2
+  if ! command -v xvfb-run >/dev/null 2>&1; then
+    echo "$name: FAIL: xvfb-run is missing (scripts/install-deps.sh installs xvfb and xauth)" >&2
+    exit 1
+  fi
+  if ! /usr/bin/python3 -c "import numpy" 2>/dev/null; then
+    echo "$name: FAIL: /usr/bin/python3 with numpy is missing (scripts/install-deps.sh installs python3-numpy)" >&2
+    exit 1
+  fi
+  export XDG_RUNTIME_DIR=${XDG_RUNTIME_DIR:-$(mktemp -d)}
+  work=$(mktemp -d "/tmp/voltune-$name.XXXXXX")
+  gui_test_name=$name
+  trap gui_test_cleanup EXIT
+  /usr/bin/python3 - "$src/configs/local-5x1.json" "$work/wall.json" <<'PY'
+import json, socket, sys
+wall = json.load(open(sys.argv[1]))
+ports = []
+while len(ports) < 2:
+    s = socket.socket(); s.bind(("127.0.0.1", 0)); p = s.getsockname()[1]; s.close()
+    if p not in ports: ports.append(p)
+wall["head"]["event_port"], wall["head"]["record_port"] = ports
+json.dump(wall, open(sys.argv[2], "w"), indent=1)
+PY
+}
+
+gui_test_cleanup() {
+  local rc=$?
+  if [ $rc -eq 0 ]; then rm -rf "$work"; else echo "$gui_test_name: kept $work (logs in $work/out/logs)" >&2; fi
+}
