@@ -71,11 +71,16 @@ if not (isinstance(pv, list) and pv and "RGBPoints" in pv[0]): fail.append("the 
 
 before = rows("before.csv")
 if not before: fail.append("no records before the burst")
-shown = {}
+shown, nodes_of = {}, {}
 for r in before:
     if r["transfer_function"] != "jet": fail.append(f"before the burst: node {r['node']} frame {r['frame_id']} names '{r['transfer_function']}'")
     shown[r["frame_id"]] = shown.get(r["frame_id"], 0) + int(r["non_empty"] or 0)
-for frame, n in sorted(shown.items()):  # a node's tile may be empty (the jet misses the left one), the wall's not
+    nodes_of.setdefault(r["frame_id"], set()).add(r["node"])
+# Only frames whose five records had all arrived by the export (on a busy
+# machine the newest frame may hold just the left node's, whose tile the jet misses).
+complete = {f: n for f, n in shown.items() if len(nodes_of[f]) == 5}
+if not complete: fail.append("before the burst: no frame with all five nodes' records")
+for frame, n in sorted(complete.items()):  # a node's tile may be empty (the jet misses the left one), the wall's not
     if n <= 0: fail.append(f"before the burst: frame {frame} has non_empty = 0 on every node")
 
 after = rows("after.csv")
