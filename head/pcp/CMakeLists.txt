@@ -1,7 +1,8 @@
 # voltune_head_pcp: the parallel-coordinates model of the head (axes,
 # history, aggregation, brushes, colours, layout geometry). Pure logic, no
 # window: the GUI draws what layout() returns.
-add_library(voltune_head_pcp STATIC axes.cpp brush.cpp colour.cpp history.cpp model.cpp)
+add_library(voltune_head_pcp STATIC axes.cpp brush.cpp colour.cpp history.cpp model.cpp density.cpp node_summary.cpp
+            synthetic.cpp)
 target_include_directories(voltune_head_pcp PUBLIC "${PROJECT_SOURCE_DIR}")
 target_link_libraries(voltune_head_pcp PUBLIC voltune_common PRIVATE voltune_warnings)
 

@@ -105,6 +105,7 @@ const std::vector<PcpLine>& PcpModel::lines() const {
 }
 
 void PcpModel::invalidate() const {
+  ++revision_;
   lines_dirty_ = true;
   ranges_dirty_ = true;
 }
@@ -118,11 +119,15 @@ std::vector<AxisId> PcpModel::visible_axes() const {
   return v;
 }
 
-void PcpModel::set_visible(AxisId id, bool on) { settings_[index_of(id)].visible = on; }
+void PcpModel::set_visible(AxisId id, bool on) {
+  settings_[index_of(id)].visible = on;
+  touch();
+}
 
 bool PcpModel::move_axis(std::size_t from, std::size_t to) {
   if (from >= order_.size() || to >= order_.size()) return false;
   move_element(order_, from, to);
+  touch();
   return true;
 }
 
@@ -135,6 +140,7 @@ bool PcpModel::move_visible_axis(std::size_t from, std::size_t to) {
   for (std::size_t s : slots) shown.push_back(order_[s]);
   move_element(shown, from, to);
   for (std::size_t k = 0; k < slots.size(); ++k) order_[slots[k]] = shown[k];
+  touch();
   return true;
 }
 
@@ -143,6 +149,7 @@ void PcpModel::set_auto_range(AxisId id, double pad) {
   s.auto_range = true;
   s.pad = std::isfinite(pad) ? std::max(0.0, pad) : 0.05;
   ranges_dirty_ = true;
+  touch();
 }
 
 Status PcpModel::set_fixed_range(AxisId id, double min, double max) {
@@ -161,6 +168,7 @@ Status PcpModel::set_fixed_range(AxisId id, double min, double max) {
   s.fixed_min = min;
   s.fixed_max = max;
   ranges_dirty_ = true;
+  touch();
   return ok_status();
 }
 
@@ -172,10 +180,14 @@ Status PcpModel::set_scale(AxisId id, Scale scale) {
   }
   s.scale = scale;
   ranges_dirty_ = true;
+  touch();
   return ok_status();
 }
 
-void PcpModel::set_inverted(AxisId id, bool inverted) { settings_[index_of(id)].inverted = inverted; }
+void PcpModel::set_inverted(AxisId id, bool inverted) {
+  settings_[index_of(id)].inverted = inverted;
+  touch();
+}
 
 void PcpModel::reset_axes() {
   order_.clear();
@@ -184,6 +196,7 @@ void PcpModel::reset_axes() {
     settings_[index_of(d.id)] = default_axis_settings(d.id);
   }
   ranges_dirty_ = true;
+  touch();
 }
 
 void PcpModel::ensure_ranges() const {
@@ -242,7 +255,10 @@ std::vector<Rgba> PcpModel::line_colours() const {
 
 // --- brushes
 
-void PcpModel::add_brush(AxisId id, const Brush& brush) { brushes_[index_of(id)].push_back(brush); }
+void PcpModel::add_brush(AxisId id, const Brush& brush) {
+  brushes_[index_of(id)].push_back(brush);
+  ++brush_revision_;
+}
 
 void PcpModel::add_brush_normalised(AxisId id, double t0, double t1) {
   add_brush(id, brush_from_normalised(settings(id), range(id), t0, t1));
@@ -252,13 +268,18 @@ bool PcpModel::remove_brush(AxisId id, std::size_t index) {
   auto& list = brushes_[index_of(id)];
   if (index >= list.size()) return false;
   list.erase(list.begin() + static_cast<std::ptrdiff_t>(index));
+  ++brush_revision_;
   return true;
 }
 
-void PcpModel::clear_brushes(AxisId id) { brushes_[index_of(id)].clear(); }
+void PcpModel::clear_brushes(AxisId id) {
+  brushes_[index_of(id)].clear();
+  ++brush_revision_;
+}
 
 void PcpModel::clear_brushes() {
   for (auto& list : brushes_) list.clear();
+  ++brush_revision_;
 }
 
 bool PcpModel::has_active_brushes() const {

@@ -179,6 +179,13 @@ class PcpModel {
   std::vector<AxisGeometry> axes_layout(float width, float height, const Margins& margins = {},
                                         int target_ticks = 5) const;
 
+  // --- change counters, for views that cache what they derive (density,
+  // bands): revision() changes with the lines, ranges or any axis setting,
+  // visibility and order included; brush_revision() with the brushes and
+  // whatever makes them select differently (axis visibility, ranges).
+  std::uint64_t revision() const { return revision_; }
+  std::uint64_t brush_revision() const { return brush_revision_ + revision_; }
+
  private:
   struct Frame;  // the plot rectangle of a layout
   Frame frame(float width, float height, const Margins& margins) const;
@@ -193,6 +200,10 @@ class PcpModel {
   std::vector<AxisId> order_;
   std::array<AxisSettings, kAxisCount> settings_{};
   std::array<std::vector<Brush>, kAxisCount> brushes_{};
+
+  void touch() { ++revision_; }
+  mutable std::uint64_t revision_ = 0;  // invalidate() is const
+  std::uint64_t brush_revision_ = 0;
 
   mutable std::vector<PcpLine> lines_;
   mutable bool lines_dirty_ = true;
