@@ -6,6 +6,8 @@
 #include <limits>
 #include <thread>
 
+#include <glm/common.hpp>
+
 namespace voltune {
 
 namespace {
@@ -48,25 +50,32 @@ glm::dvec4 preintegrate_segment(const std::function<glm::dvec4(double)>& tf, dou
 
 namespace {
 
-// The TF on a fine grid as (r, g, b) and its extinction, so a sub-step costs
-// one exp and a lerp (sub-steps sit between grid points).
-struct FineTf {
-  static constexpr std::uint32_t kEntries = 4096;
-  std::vector<glm::dvec4> rgb_tau;
+// Cells of value per table step: the entries i / (size - 1) fall on cell
+// borders, so every segment is a whole run of cells.
+constexpr std::uint32_t kCellsPerEntry = 16;
 
-  explicit FineTf(const TransferFunction& tf) : rgb_tau(kEntries) {
-    for (std::uint32_t i = 0; i < kEntries; ++i) {
-      const glm::dvec4 c = tf.evaluate(static_cast<double>(i) / (kEntries - 1));
-      rgb_tau[i] = {c.r, c.g, c.b, extinction(c.a)};
+// Each cell's mean extinction per reference step and its extinction-
+// weighted mean colour, from 16 sub-samples (once per TF, not per segment
+// length): a TF that touches alpha 1 has a log-singular extinction that a
+// cell's middle alone over- or underestimates.
+struct CellTf {
+  static constexpr std::uint32_t kSubsamples = 16;
+  std::vector<glm::dvec3> rgb;
+  std::vector<double> tau;
+  CellTf(const TransferFunction& tf, std::uint32_t cells) : rgb(cells), tau(cells) {
+    for (std::uint32_t c = 0; c < cells; ++c) {
+      glm::dvec3 weighted(0.0), plain(0.0);
+      double sum = 0.0;
+      for (std::uint32_t q = 0; q < kSubsamples; ++q) {
+        const glm::dvec4 v = tf.evaluate((c + (q + 0.5) / kSubsamples) / cells);
+        const double e = extinction(v.a);
+        weighted += e * glm::dvec3(v);
+        plain += glm::dvec3(v);
+        sum += e;
+      }
+      tau[c] = sum / kSubsamples;
+      rgb[c] = sum > 0.0 ? weighted / sum : plain / double{kSubsamples};
     }
-  }
-  glm::dvec4 operator()(double v) const {
-    const double u = std::clamp(v, 0.0, 1.0) * (kEntries - 1);
-    const auto i0 = std::min(static_cast<std::uint32_t>(u), kEntries - 2);
-    const double w = u - i0;
-    const glm::dvec4& a = rgb_tau[i0];
-    const glm::dvec4& b = rgb_tau[i0 + 1];
-    return a + (b - a) * w;
   }
 };
 
@@ -78,20 +87,55 @@ bool visible_between(const TransferFunction& tf, double lo, double hi) {
                      [&](const TfPoint& p) { return p.value > lo && p.value < hi && p.rgba.a > 0.0; });
 }
 
-glm::vec4 table_entry(const FineTf& fine, const TransferFunction& tf, double front, double back, double length) {
-  // Empty exactly when the TF is 0 all along (decided first: no sub-steps to
-  // integrate), also where the sub-steps' middles would miss a sliver at an
-  // end: emptiness decides skipping.
-  if (!visible_between(tf, std::min(front, back), std::max(front, back))) {
-    return glm::vec4(glm::vec3(tf.evaluate(0.5 * (front + back))), 0.0f);
+// All segments of one length (m table steps, the same cell length) in one
+// compositing direction, in O(cells) instead of O(cells) per segment: the
+// cells' opacity from a prefix sum of optical depth, the colour as a
+// difference of transmittance-weighted prefix sums. The weights are
+// relative to a reference cell that moves on once the transmittance from it
+// drops below e^-8 (so the difference loses at most ~3e-13 absolutely) and
+// stop once they no longer count (1e-30).
+class SegmentRun {
+ public:
+  explicit SegmentRun(std::uint32_t cells)
+      : depth_(cells + 1), weighted_(cells + 1), through_(cells + 1), cells_(cells) {}
+
+  // order(k): the TF cell that is the k-th in compositing order.
+  // out(t, colour, opacity): the segment over cells [16 t, 16 (t + m)).
+  template <class Order, class Out>
+  void run(const CellTf& tf, const std::vector<double>& alpha, const std::vector<double>& keep, double h,
+           std::uint32_t m, const Order& order, const Out& out) {
+    const std::uint32_t width = m * kCellsPerEntry;
+    depth_[0] = 0.0;
+    for (std::uint32_t k = 0; k < cells_; ++k) depth_[k + 1] = depth_[k] + h * tf.tau[order(k)];
+    std::uint32_t filled = 0;  // weights valid from the reference up to here
+    weighted_[0] = glm::dvec3(0.0);
+    through_[0] = 1.0;
+    for (std::uint32_t t = 0; t * kCellsPerEntry + width <= cells_; ++t) {
+      const std::uint32_t s = t * kCellsPerEntry, e = s + width;
+      if (s > filled || through_[s] < kRebase) {  // a new reference at s
+        filled = s;
+        weighted_[s] = glm::dvec3(0.0);
+        through_[s] = 1.0;
+      }
+      while (filled < e && through_[filled] > kNegligible) {
+        const std::uint32_t c = order(filled);
+        weighted_[filled + 1] = weighted_[filled] + through_[filled] * alpha[c] * tf.rgb[c];
+        through_[filled + 1] = through_[filled] * keep[c];
+        ++filled;
+      }
+      const glm::dvec3 colour = (weighted_[std::min(e, filled)] - weighted_[s]) / through_[s];
+      out(t, colour, -std::expm1(-(depth_[e] - depth_[s])));
+    }
   }
-  const auto k = static_cast<std::uint32_t>(std::clamp(std::ceil(std::abs(back - front) * 1024.0), 1.0, 1024.0));
-  // Past 1 - 1e-12 the rest changes no float of the entry.
-  const glm::dvec4 s = composite_substeps(fine, front, back, length, k, 1.0 - 1e-12);
-  const double opacity = s.a;
-  if (!(opacity > 0.0)) return glm::vec4(glm::vec3(tf.evaluate(0.5 * (front + back))), std::numeric_limits<float>::min());
-  return {glm::vec3(glm::dvec3(s) / opacity), std::max(static_cast<float>(opacity), std::numeric_limits<float>::min())};
-}
+
+ private:
+  static constexpr double kRebase = 3.3546262790251185e-4;  // e^-8
+  static constexpr double kNegligible = 1e-30;
+  std::vector<double> depth_;         // optical depth before cell k, from the first cell
+  std::vector<glm::dvec3> weighted_;  // sum of T a rgb before cell k, T from the reference
+  std::vector<double> through_;       // transmittance from the reference to cell k
+  std::uint32_t cells_;
+};
 
 }  // namespace
 
@@ -102,21 +146,53 @@ PreintegrationTable build_preintegration_table(const TransferFunction& tf, doubl
   t.size = std::max<std::uint32_t>(size, 2);
   t.length = length;
   t.texels.resize(std::size_t{t.size} * t.size);
-  const FineTf fine(tf);
-  const auto rows = [&](std::uint32_t first, std::uint32_t stride) {
-    for (std::uint32_t j = first; j < t.size; j += stride) {
-      const double back = static_cast<double>(j) / (t.size - 1);
-      for (std::uint32_t i = 0; i < t.size; ++i) {
-        t.texels[std::size_t{j} * t.size + i] =
-            table_entry(fine, tf, static_cast<double>(i) / (t.size - 1), back, length);
+  const std::uint32_t cells = (t.size - 1) * kCellsPerEntry;
+  const CellTf cell_tf(tf, cells);
+  const auto value = [&](std::uint32_t i) { return static_cast<double>(i) / (t.size - 1); };
+  // Stores one entry: empty exactly when the TF is 0 all along [front,
+  // back] (the cells' middles could miss a sliver at an end, and emptiness
+  // decides skipping); alpha never rounded to 0 otherwise.
+  const auto store = [&](std::uint32_t front, std::uint32_t back, const glm::dvec3& associated, double opacity) {
+    glm::vec4& e = t.texels[std::size_t{back} * t.size + front];
+    const double mid = 0.5 * (value(front) + value(back));
+    if (!visible_between(tf, value(std::min(front, back)), value(std::max(front, back)))) {
+      e = glm::vec4(glm::vec3(tf.evaluate(mid)), 0.0f);
+    } else if (!(opacity > 0.0)) {
+      e = glm::vec4(glm::vec3(tf.evaluate(mid)), std::numeric_limits<float>::min());
+    } else {
+      // The mean colour is a convex mix of TF colours: clamp the rounding of
+      // nearly transparent segments into it.
+      const glm::dvec3 mean = glm::clamp(associated / opacity, glm::dvec3(0.0), glm::dvec3(1.0));
+      e = glm::vec4(glm::vec3(mean), std::max(static_cast<float>(opacity), std::numeric_limits<float>::min()));
+    }
+  };
+  // m = 0: a constant value over the whole length, the per-sample formula.
+  for (std::uint32_t i = 0; i < t.size; ++i) {
+    const glm::dvec4 c = tf.evaluate(value(i));
+    const double opacity = -std::expm1(-length * extinction(c.a));
+    store(i, i, glm::dvec3(c) * opacity, opacity);
+  }
+  const auto diagonals = [&](std::uint32_t first, std::uint32_t stride) {
+    SegmentRun run(cells);
+    std::vector<double> alpha(cells), keep(cells);
+    for (std::uint32_t m = first; m < t.size; m += stride) {
+      const double h = length / (m * kCellsPerEntry);  // ray length of one cell
+      for (std::uint32_t c = 0; c < cells; ++c) {
+        alpha[c] = -std::expm1(-h * cell_tf.tau[c]);
+        keep[c] = std::exp(-h * cell_tf.tau[c]);
       }
+      run.run(cell_tf, alpha, keep, h, m, [](std::uint32_t k) { return k; },
+              [&](std::uint32_t i, const glm::dvec3& col, double a) { store(i, i + m, col, a); });
+      const std::uint32_t last = t.size - 1;
+      run.run(cell_tf, alpha, keep, h, m, [&](std::uint32_t k) { return cells - 1 - k; },
+              [&](std::uint32_t j, const glm::dvec3& col, double a) { store(last - j, last - j - m, col, a); });
     }
   };
   unsigned n = threads != 0 ? threads : std::max(1u, std::thread::hardware_concurrency());
-  n = std::min(n, t.size);
+  n = std::min(n, t.size - 1);
   std::vector<std::thread> pool;
-  for (unsigned w = 1; w < n; ++w) pool.emplace_back(rows, w, n);
-  rows(0, n);
+  for (unsigned w = 1; w < n; ++w) pool.emplace_back(diagonals, 1 + w, n);
+  diagonals(1, n);
   for (auto& th : pool) th.join();
   t.build_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   return t;

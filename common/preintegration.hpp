@@ -34,8 +34,10 @@ struct PreintegrationTable {
   double build_ms = 0.0;
 };
 
-// Sub-steps per entry: one per 1/1024 of value crossed (the resolution the
-// TF is baked at elsewhere), at least one. threads 0: one per core.
+// Sub-steps: 16 cells of value per table step (1/4080 of the value range),
+// the TF at each cell's middle, composited for all entries of one segment
+// length at once (O(size x cells) in all, not O(size^2 x cells)): a few ms.
+// threads 0: one per core.
 PreintegrationTable build_preintegration_table(const TransferFunction& tf, double length, std::uint32_t size = 256,
                                                unsigned threads = 0);
 

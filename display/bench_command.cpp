@@ -197,6 +197,10 @@ int run_bench_command(const BenchCommandOptions& o) {
                 "%.1f KiB (%zu of %zu bricks empty under this transfer function)\n\n",
                 mib(mem.volume_bytes), mib(mem.gradient_bytes), mem.gradient_build_ms,
                 static_cast<double>(mem.occupancy_bytes) / 1024.0, mem.empty_bricks, mem.bricks);
+    if (mem.preintegration_builds > 0) {
+      std::printf("# pre-integration table: %.1f MiB, %zu built (one per sampleDist), the last in %.1f ms\n\n",
+                  mib(mem.preintegration_bytes), mem.preintegration_builds, mem.preintegration_build_ms);
+    }
     std::printf("| variant | compiled as | time_ms | min | max | frame_ms | ratio | samples | non_empty | "
                 "M samples/s | ns/sample | useful M/s |\n");
     std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
@@ -206,7 +210,9 @@ int run_bench_command(const BenchCommandOptions& o) {
                           {"memory", {{"volume_bytes", mem.volume_bytes}, {"gradient_bytes", mem.gradient_bytes},
                                       {"gradient_build_ms", mem.gradient_build_ms},
                                       {"occupancy_bytes", mem.occupancy_bytes}, {"bricks", mem.bricks},
-                                      {"empty_bricks", mem.empty_bricks}}}};
+                                      {"empty_bricks", mem.empty_bricks},
+                                      {"preintegration_builds", mem.preintegration_builds},
+                                      {"preintegration_build_ms", mem.preintegration_build_ms}}}};
     const double first = median(time_ms[0]);
     for (std::size_t i = 0; i < variants.size(); ++i) {
       const double t = median(time_ms[i]);

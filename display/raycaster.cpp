@@ -245,15 +245,25 @@ void RayCaster::set_transfer_function(const TransferFunction& tf) {
   upload_tf_texels(1.0);
   raycast_.bind_image(binding::kTransferFunction, tf_image_.view(), linear_sampler_.get());
   preint_length_ = -1.0;  // the pre-integration table follows on its next use
+  preint_cache_.clear();
   tf_ = tf;
   upload_occupancy();
 }
 
 void RayCaster::ensure_preintegration(double sample_dist) {
   if (preint_image_ && preint_length_ == sample_dist) return;
-  // Rebuilt when the step or the TF changes (set_transfer_function drops it);
-  // its host time counts into the frame that needed it.
-  const PreintegrationTable t = build_preintegration_table(*tf_, sample_dist, kPreintegrationSize);
+  // Rebuilt when the step or the TF changes (set_transfer_function drops
+  // the cache); a few ms of host time, counted into the frame that needed it.
+  constexpr std::size_t kCachedTables = 4;
+  auto hit = std::find_if(preint_cache_.begin(), preint_cache_.end(),
+                          [&](const PreintegrationTable& t) { return t.length == sample_dist; });
+  if (hit == preint_cache_.end()) {
+    if (preint_cache_.size() == kCachedTables) preint_cache_.erase(preint_cache_.begin());
+    preint_cache_.push_back(build_preintegration_table(*tf_, sample_dist, kPreintegrationSize));
+    hit = preint_cache_.end() - 1;
+    memory_.preintegration_build_ms = hit->build_ms;
+    ++memory_.preintegration_builds;
+  }
   device_.wait_idle();
   if (!preint_image_) {
     preint_image_ = vk::create_image(device_, {VK_IMAGE_TYPE_2D, VK_FORMAT_R32G32B32A32_SFLOAT,
@@ -262,10 +272,9 @@ void RayCaster::ensure_preintegration(double sample_dist) {
                                                "pre-integration " + tf_->name});
     raycast_.bind_image(binding::kPreintegration, preint_image_.view(), linear_sampler_.get());
   }
-  vk::upload_image(device_, preint_image_, std::as_bytes(std::span(t.texels)));
+  vk::upload_image(device_, preint_image_, std::as_bytes(std::span(hit->texels)));
   preint_length_ = sample_dist;
-  memory_.preintegration_bytes = t.texels.size() * sizeof(glm::vec4);
-  memory_.preintegration_build_ms = t.build_ms;
+  memory_.preintegration_bytes = hit->texels.size() * sizeof(glm::vec4);
 }
 
 void RayCaster::upload_tf_texels(double alpha_exponent) {

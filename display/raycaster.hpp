@@ -15,6 +15,7 @@
 #include "common/metric_record.hpp"
 #include "common/render_params.hpp"
 #include "common/result.hpp"
+#include "common/preintegration.hpp"
 #include "common/transfer_function.hpp"
 #include "common/wall_config.hpp"
 #include "common/volume.hpp"
@@ -111,6 +112,7 @@ class RayCaster {
     double gradient_build_ms = 0.0;    // host time to compute the gradients
     std::size_t preintegration_bytes = 0;   // the pre-integration table, 0 until built
     double preintegration_build_ms = 0.0;   // host time of its last build (per TF and sampleDist)
+    std::size_t preintegration_builds = 0;  // tables built so far (not counting the cache's reuses)
   };
   MemoryUse memory_use() const { return memory_; }
   // The most the precomputed gradients may take: a quarter of device memory.
@@ -139,6 +141,9 @@ class RayCaster {
   vk::Image placeholder_2d_;     // the same for the 2D slot
   vk::Image preint_image_;       // the pre-integration table, built on the first frame that uses it
   double preint_length_ = -1.0;  // the sampleDist it was built for (-1: stale)
+  // The last few tables of this TF by sampleDist, so a controller that moves
+  // between a few steps (issue 15's budget) uploads instead of rebuilding.
+  std::vector<PreintegrationTable> preint_cache_;
   vk::Buffer occupancy_;
   BrickRanges brick_ranges_;
   std::vector<float> normalised_floats_;  // Float32 volumes: the texels as uploaded

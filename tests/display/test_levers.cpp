@@ -296,3 +296,39 @@ TEST_CASE("The opacity table takes the same samples as the per-sample formula, w
   }
   REQUIRE_NO_VALIDATION_MESSAGES();
 }
+
+TEST_CASE("Pre-integration tables are cached per sampleDist and dropped with the transfer function",
+          "[display.levers]") {
+  // A controller moving between a few steps must not rebuild the table each
+  // frame, and a TF edit must never leave an old table in use.
+  const Volume vol = load_or_fail("ml:64");
+  const TransferFunction tf = preset_or_fail(default_preset_for("ml:64"));
+  RayCaster& caster = caster_with(vol, tf);
+  const Camera cam = orbit_of(vol, 30, 20);
+  const auto view = whole_image(64, 48);
+  RenderParams p;
+  p.preintegrated = true;
+  const auto image_at = [&](double sd) {
+    p.sample_dist = sd;
+    return render_or_fail(caster, cam, view, p).image;
+  };
+  const std::size_t before = caster.memory_use().preintegration_builds;
+  const ImageRGBA8 first = image_at(0.5);
+  const ImageRGBA8 second = image_at(1.5);
+  CHECK(caster.memory_use().preintegration_builds == before + 2);
+  CHECK(caster.memory_use().preintegration_build_ms > 0.0);
+  // Back and forth: the cached tables, the same images bit for bit.
+  CHECK(image_at(0.5) == first);
+  CHECK(image_at(1.5) == second);
+  CHECK(caster.memory_use().preintegration_builds == before + 2);
+  // A different TF: rebuilt, and the image changes.
+  TransferFunction brighter = tf;
+  for (TfPoint& pt : brighter.points) pt.rgba.a = std::min(1.0, pt.rgba.a * 3.0);
+  brighter.name = "brighter";
+  caster.set_transfer_function(brighter);
+  CHECK_FALSE(image_at(1.5) == second);
+  CHECK(caster.memory_use().preintegration_builds == before + 3);
+  caster.set_transfer_function(tf);
+  CHECK(image_at(1.5) == second);
+  REQUIRE_NO_VALIDATION_MESSAGES();
+}

@@ -6,7 +6,9 @@
 // image than one sample per segment: thin features, steep ramps, big steps.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 #include <cstdio>
 
 #include "common/preintegration.hpp"
@@ -41,6 +43,30 @@ RenderParams preint(double sample_dist) {
   return p;
 }
 
+// The exact integral of a segment, split at the TF's control points so no
+// sub-step's middle sits on one: where alpha is 1 the capped extinction
+// would make that sub-step a wall (3e-3 of error in this reference).
+glm::dvec4 exact_segment(const TransferFunction& tf, double front, double back, double length) {
+  const auto at = [&](double v) { return tf.evaluate(v); };
+  if (front == back) return preintegrate_segment(at, front, back, length, 1);
+  std::vector<double> cuts{front};
+  for (const TfPoint& p : tf.points) {
+    if (p.value > std::min(front, back) && p.value < std::max(front, back)) cuts.push_back(p.value);
+  }
+  std::sort(cuts.begin() + 1, cuts.end(), [&](double x, double y) { return (x < y) == (front < back); });
+  cuts.push_back(back);
+  glm::dvec3 colour(0.0);
+  double opacity = 0.0;
+  for (std::size_t i = 0; i + 1 < cuts.size(); ++i) {
+    const double part = std::abs(cuts[i + 1] - cuts[i]);
+    const glm::dvec4 s = preintegrate_segment(at, cuts[i], cuts[i + 1], length * part / std::abs(back - front),
+                                              64 + static_cast<std::uint32_t>(part * 65536));
+    colour += (1.0 - opacity) * s.a * glm::dvec3(s);
+    opacity += (1.0 - opacity) * s.a;
+  }
+  return {opacity > 0.0 ? colour / opacity : colour, opacity};
+}
+
 }  // namespace
 
 TEST_CASE("preintegrate_segment: constant values give the per-sample formula, zero length nothing", "[robust]") {
@@ -70,9 +96,11 @@ TEST_CASE("The pre-integration table: entries against the exact integral, emptin
   };
   struct Case { TransferFunction tf; double len, bound; };
   // Measured worst |alpha - exact|: the band that touches alpha 1 (a log
-  // singularity of the extinction) 4.6e-3 / 1.1e-2, the ramp far less.
-  for (const Case& c : {Case{thin_band(0.5, 0.01), 0.5, 7e-3}, Case{thin_band(0.5, 0.01), 2.0, 1.7e-2},
-                        Case{steep_ramp(0.4, 0.005), 0.5, 1e-3}, Case{steep_ramp(0.4, 0.005), 2.0, 1e-3}}) {
+  // singularity of the extinction) 2.2e-5 / 2.4e-5, the ramp 1.5e-7 / 2.4e-7
+  // (float32 rounding); the table of sub-steps per entry before it 4.6e-3 /
+  // 1.1e-2 and 2.7e-4 / 6.2e-4.
+  for (const Case& c : {Case{thin_band(0.5, 0.01), 0.5, 1e-4}, Case{thin_band(0.5, 0.01), 2.0, 1e-4},
+                        Case{steep_ramp(0.4, 0.005), 0.5, 1e-6}, Case{steep_ramp(0.4, 0.005), 2.0, 1e-6}}) {
     const TransferFunction& tf = c.tf;
     const double len = c.len;
     const PreintegrationTable t = build_preintegration_table(tf, len, 256, 2);
@@ -82,8 +110,7 @@ TEST_CASE("The pre-integration table: entries against the exact integral, emptin
     for (std::uint32_t j = 0; j < 256; j += 5) {
       for (std::uint32_t i = 0; i < 256; i += 3) {
         const double f = i / 255.0, b = j / 255.0;
-        const glm::dvec4 exact = preintegrate_segment([&](double v) { return tf.evaluate(v); }, f, b, len,
-                                                      64 + static_cast<std::uint32_t>(std::abs(b - f) * 65536));
+        const glm::dvec4 exact = exact_segment(tf, f, b, len);
         const glm::vec4 e = t.texels[std::size_t{j} * 256 + i];
         worst = std::max(worst, std::abs(static_cast<double>(e.a) - exact.a));
         if ((e.a > 0.0f) != visible(tf, std::min(f, b), std::max(f, b))) ++empty_mismatch;
