@@ -25,7 +25,15 @@ void WallFrameTracker::add(const MetricRecord& r) {
     p.mssim_area += area;
     p.frame.mssim = p.mssim_sum / p.mssim_area;
   }
-  while (frames_.size() > 64) frames_.erase(frames_.begin());
+  while (frames_.size() > keep_) frames_.erase(frames_.begin());
+}
+
+std::vector<WallFrame> WallFrameTracker::complete_frames() const {
+  std::vector<WallFrame> out;
+  for (const auto& [id, p] : frames_) {
+    if (p.frame.records >= nodes_) out.push_back(p.frame);
+  }
+  return out;
 }
 
 std::optional<WallFrame> WallFrameTracker::newest_complete() const {

@@ -50,13 +50,15 @@ struct WallFrame {
 };
 
 // Groups records by frame id into wall frames; a frame is complete when
-// `nodes` records of it arrived. Keeps the last 64 frame ids.
+// `nodes` records of it arrived. Keeps the last `keep` frame ids.
 class WallFrameTracker {
  public:
-  explicit WallFrameTracker(std::size_t nodes) : nodes_(nodes) {}
+  explicit WallFrameTracker(std::size_t nodes, std::size_t keep = 64) : nodes_(nodes), keep_(keep) {}
   void add(const MetricRecord& record);
   // The newest complete frame, nullopt before the first.
   std::optional<WallFrame> newest_complete() const;
+  // Every complete frame kept, oldest first.
+  std::vector<WallFrame> complete_frames() const;
   std::size_t nodes() const { return nodes_; }
 
  private:
@@ -64,7 +66,7 @@ class WallFrameTracker {
     WallFrame frame;
     double mssim_sum = 0.0, mssim_area = 0.0;
   };
-  std::size_t nodes_;
+  std::size_t nodes_, keep_;
   std::map<std::uint64_t, Partial> frames_;
 };
 

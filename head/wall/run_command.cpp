@@ -18,6 +18,7 @@
 #include "common/volume_io.hpp"
 #include "head/wall/local_wall.hpp"
 #include "head/wall/image.hpp"
+#include "head/wall/run_control.hpp"
 #include "head/wall/session.hpp"
 
 namespace voltune {
@@ -32,6 +33,9 @@ CLI::App* add_run_command(CLI::App& app, RunCommandOptions& o) {
       ->capture_default_str()->check(CLI::Range(0.1, 3600.0));
   cmd->add_flag("--local", o.run.local, "Start the wall's display daemons on this machine for the run");
   cmd->add_flag("--quit-nodes", o.run.quit_nodes, "Tell the display daemons to exit at the end");
+  cmd->add_option("--budget-ms", o.budget_ms,
+                  "Frame budget for the slowest node's time (ms): the live controller holds it (replaces the script's budget_ms)");
+  cmd->add_option("--controller", o.run.controller, "Budget controller: voltune, vtk or dfr (replaces the script's)");
   cmd->add_flag("--insecure", o.run.insecure,
                 "Run a wall whose sockets go beyond loopback without CURVE keys (docs/wall.md, security)");
   return cmd;
@@ -49,6 +53,7 @@ int run_run_command(const RunCommandOptions& o) {
     return 2;
   }
   RunOptions run = o.run;
+  if (!std::isnan(o.budget_ms)) run.budget_ms = o.budget_ms;
   run.join_timeout = std::chrono::milliseconds(static_cast<long>(o.join_timeout_s * 1000));
   run.wall_path = o.wall;
   return run_session(*wall, *script, run);
@@ -240,6 +245,9 @@ class BatchRun {
     if (!volume) return fail(volume.error().message, 2);
     box_ = centred_box(volume->extent());  // only its box is needed here
     if (auto s = prepare_out_dir(options_.out_dir, options_.overwrite); !s) return fail(s.error().message, 2);
+    auto control = RunControl::create(script_, wall_, options_.budget_ms, options_.controller);
+    if (!control) return fail(control.error().message, 2);
+    control_ = std::move(control).value();
     auto writer = RecordWriter::open(options_.out_dir + "/metrics.jsonl");
     if (!writer) return fail(writer.error().message, 2);
     writer_ = std::make_unique<RecordWriter>(std::move(writer).value());
@@ -262,6 +270,7 @@ class BatchRun {
     sinks.record = [this](const MetricRecord& r) {
       if (!writer_->append(r)) ++write_failures_;
       if (current_ != nullptr) current_->records.push_back(r);
+      if (control_) control_->observe(r);
     };
     sinks.tile_image = [this](const protocol::TileImage& image) {
       if (image.kind == protocol::ImageKind::Full && image.frame_id == image_frame_) {
@@ -312,6 +321,7 @@ class BatchRun {
         break;
       }
       params = *p;
+      if (control_) control_->begin_step(i, step);
       if (step.camera_given) path = step.camera_path;
       if (step.transfer_function) {
         protocol::State next = session_->state();
@@ -332,9 +342,13 @@ class BatchRun {
   bool run_frame(const SessionStep& step, std::uint32_t f, const Camera& camera, const RenderParams& params) {
     protocol::State next = session_->state();
     next.camera = camera;
-    next.params = params;
+    // Under a budget the controller sets the knobs it controls.
+    next.params = control_ ? control_->choose(params, *session_) : params;
     session_->set_state(next);
-    if (f == 0 && step.capture_reference) session_->command(protocol::CommandKind::CaptureReference);
+    if ((f == 0 && step.capture_reference) || step.reference_every_frame) {
+      session_->command(protocol::CommandKind::CaptureReference);
+    }
+    if (control_) control_->frame_asked(session_->next_frame_id());
     const bool last = ++frames_done_ == total_frames_;
     if (last) image_frame_ = session_->next_frame_id();
     const std::uint32_t preview = script_.preview_width;
@@ -354,6 +368,8 @@ class BatchRun {
     // A node that cannot render leaves the wall's picture incomplete: the
     // rest of the script would measure nothing true.
     if (!out->failed.empty()) step_failed_ = true;
+    // The controller chooses the next frame from this frame's records.
+    if (control_ && control_->active()) (void)session_->drain_records(out->frame_id, milliseconds(10'000));
     return !step_failed_;
   }
 
@@ -385,6 +401,7 @@ class BatchRun {
     summary["record_write_failures"] = write_failures_;
     summary["wall_image_complete"] = wall_complete_;
     std::vector<double> all_overhead;
+    std::size_t steps_json_index = 0;
     for (const auto& st : steps_) {
       all_overhead.insert(all_overhead.end(), st.lock_overhead_ms.begin(), st.lock_overhead_ms.end());
       t.any_lost = t.any_lost || !st.lost.empty();
@@ -398,11 +415,13 @@ class BatchRun {
                                   {"records", st.records.size()},
                                   {"quality", quality_json(st.records)},
                                   {"prediction_error", prediction_json(prediction_errors(st.records))},
+                                  {"control", control_ ? control_->step_json(steps_json_index++) : nlohmann::json(nullptr)},
                                   {"lost", st.lost},
                                   {"failed", st.failed}});
     }
     summary["lock_overhead_ms"] = {{"median", median(all_overhead)}, {"p99", percentile(all_overhead, 99.0)}};
     summary["prediction_error"] = prediction_json(all_prediction_errors());
+    summary["control"] = control_ ? control_->summary_json() : nlohmann::json(nullptr);
     for (const auto& n : session_->nodes()) {
       summary["nodes"].push_back({{"id", n.id},
                                   {"live", n.live},
@@ -450,6 +469,7 @@ class BatchRun {
       std::printf("cost model: %zu records predicted; |predicted - time| / time: median %.1f %%, p90 %.1f %%\n",
                   e.size(), 100.0 * median(e), 100.0 * percentile(e, 90.0));
     }
+    if (control_) std::printf("%s\n", control_->summary_line().c_str());
     if (stop_signal_ != 0) {
       std::printf("stopped by %s after %llu of %llu frames\n", stop_signal_ == SIGINT ? "SIGINT" : "SIGTERM",
                   static_cast<unsigned long long>(last_frame_), static_cast<unsigned long long>(total_frames_));
@@ -463,6 +483,7 @@ class BatchRun {
   std::unique_ptr<RecordWriter> writer_;
   std::unique_ptr<LocalWall> local_;
   std::unique_ptr<WallSession> session_;
+  std::unique_ptr<RunControl> control_;  // with a budget_ms: the live controller
   WallImage assembled_;
   std::uint64_t image_frame_ = 0;  // the frame whose full tiles make wall.png
   std::vector<StepStats> steps_;

@@ -4,6 +4,7 @@
 // frame) and DIR/summary.json, and prints the summary. Exit code 0 only when
 // every node took part in every frame and every record arrived.
 #include <chrono>
+#include <limits>
 #include <optional>
 #include <string>
 
@@ -24,6 +25,9 @@ struct RunOptions {
   bool insecure = false;  // a wall beyond loopback without CURVE keys
   // Start the wall's daemons on this machine for the run (needs wall_path).
   bool local = false;
+  // Override the script's top-level budget_ms and controller (--budget-ms, --controller).
+  std::optional<double> budget_ms;
+  std::string controller;
   std::string wall_path;
 };
 
@@ -32,6 +36,7 @@ struct RunCommandOptions {
   std::string script;
   RunOptions run;
   double join_timeout_s = 60.0;
+  double budget_ms = std::numeric_limits<double>::quiet_NaN();  // NaN: not given (the script's)
 };
 
 // Exit codes of run_session besides 0 (all well), 1 (a node missed frames,

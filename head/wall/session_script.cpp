@@ -5,6 +5,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "common/budget_controller.hpp"
 #include "common/strict_json.hpp"
 #include "common/text_values.hpp"
 
@@ -59,12 +60,63 @@ Status check_keys(const nlohmann::json& j, std::initializer_list<std::string_vie
   return ok_status();
 }
 
+Result<double> read_budget(const nlohmann::json& v, const std::string& what) {
+  if (!v.is_number()) return make_error(what + ": must be a number of milliseconds");
+  const double b = v.get<double>();
+  if (auto s = check_budget_ms(b, what); !s) return s.error();
+  return b;
+}
+
+Status read_controller(const nlohmann::json& j, SessionScript& script, const std::string& what) {
+  if (j.contains("controller")) {
+    if (!j["controller"].is_string()) return make_error(what + ".controller: must be a string (voltune, vtk or dfr)");
+    script.controller = j["controller"].get<std::string>();
+    if (auto s = check_controller_name(script.controller, what + ".controller"); !s) return s;
+  }
+  if (j.contains("controller_toggles")) {
+    const auto& t = j["controller_toggles"];
+    if (!t.is_array()) return make_error(what + ".controller_toggles: must be an array of toggle names");
+    for (std::size_t i = 0; i < t.size(); ++i) {
+      const std::string at = what + ".controller_toggles[" + std::to_string(i) + "]";
+      const ParamRow* row = t[i].is_string() ? find_param(t[i].get<std::string>()) : nullptr;
+      if (row == nullptr || row->sweep != SweepUse::Toggle || row->toggle_name() != t[i].get<std::string>()) {
+        std::string known;
+        for (const auto& r : render_param_table()) {
+          if (r.sweep == SweepUse::Toggle) known += (known.empty() ? "" : ", ") + std::string(r.toggle_name());
+        }
+        return make_error(at + ": not a toggle (known: " + known + ")");
+      }
+      script.controller_toggles.push_back(t[i].get<std::string>());
+    }
+    if (script.controller_toggles.size() > 6) return make_error(what + ".controller_toggles: at most 6");
+  }
+  return ok_status();
+}
+
 }  // namespace
+
+bool SessionScript::controlled() const {
+  if (budget_ms) return true;
+  return std::any_of(steps.begin(), steps.end(), [](const SessionStep& s) { return s.budget_ms.has_value(); });
+}
+
+Status check_budget_ms(double value, const std::string& what) {
+  if (!std::isfinite(value) || !(value > 0.0) || value > 1e7) {
+    return make_error(what + ": must be a number of milliseconds in (0, 1e7], got " + std::to_string(value));
+  }
+  return ok_status();
+}
+
+Status check_controller_name(const std::string& name, const std::string& what) {
+  if (parse_controller_kind(name)) return ok_status();
+  return make_error(what + ": '" + name + "' is not a controller (voltune, vtk, dfr)");
+}
 
 Result<SessionScript> session_script_from_json(const nlohmann::json& j, const std::string& what) {
   if (!j.is_object()) return make_error(what + ": a session script is a JSON object");
   if (auto s = check_keys(j, {"volume", "transfer_function", "camera", "params", "reference_params",
-                               "preview_width", "wall_image", "steps", "description"}, what); !s) {
+                               "preview_width", "wall_image", "steps", "description", "budget_ms", "controller",
+                               "controller_toggles"}, what); !s) {
     return s.error();
   }
   if (j.contains("description") && !j["description"].is_string()) {
@@ -109,6 +161,12 @@ Result<SessionScript> session_script_from_json(const nlohmann::json& j, const st
     }
     script.wall_image_width = w["width"].get<std::uint32_t>();
   }
+  if (j.contains("budget_ms")) {
+    auto b = read_budget(j["budget_ms"], what + ".budget_ms");
+    if (!b) return b.error();
+    script.budget_ms = *b;
+  }
+  if (auto c = read_controller(j, script, what); !c) return c.error();
   if (!j.contains("steps") || !j["steps"].is_array() || j["steps"].empty()) {
     return make_error(what + ".steps: required, a non-empty array");
   }
@@ -117,7 +175,7 @@ Result<SessionScript> session_script_from_json(const nlohmann::json& j, const st
     const std::string at = what + ".steps[" + std::to_string(i) + "]";
     if (!s.is_object()) return make_error(at + ": must be an object");
     if (auto k = check_keys(s, {"name", "camera", "camera_path", "params", "transfer_function", "capture_reference",
-                                "frames"}, at);
+                                "frames", "budget_ms"}, at);
         !k) {
       return k.error();
     }
@@ -155,8 +213,19 @@ Result<SessionScript> session_script_from_json(const nlohmann::json& j, const st
     step.params_override = s.value("params", nlohmann::json::object());
     if (!step.params_override.is_object()) return make_error(at + ".params: must be an object");
     if (s.contains("capture_reference")) {
-      if (!s["capture_reference"].is_boolean()) return make_error(at + ".capture_reference: must be true or false");
-      step.capture_reference = s["capture_reference"].get<bool>();
+      const auto& c = s["capture_reference"];
+      if (c.is_string() && c.get<std::string>() == "every_frame") {
+        step.capture_reference = step.reference_every_frame = true;
+      } else if (c.is_boolean()) {
+        step.capture_reference = c.get<bool>();
+      } else {
+        return make_error(at + ".capture_reference: must be true, false or \"every_frame\"");
+      }
+    }
+    if (s.contains("budget_ms")) {
+      auto b = read_budget(s["budget_ms"], at + ".budget_ms");
+      if (!b) return b.error();
+      step.budget_ms = *b;
     }
     if (s.contains("frames")) {
       if (!s["frames"].is_number_unsigned() || s["frames"].get<std::uint64_t>() == 0 ||

@@ -11,7 +11,12 @@
 //            {"name": "other TF", "transfer_function": "ct-bone", "frames": 3}]}
 //
 // `params` objects are partial: the keys given override the current values.
-// Unknown keys are errors, naming the field.
+// `budget_ms` (top level, or a step's from that step on) turns the live
+// frame-budget controller on (`controller`: voltune, vtk or dfr;
+// `controller_toggles`: toggles the voltune controller may switch);
+// `capture_reference: "every_frame"` captures the reference of every frame
+// of the step (for MS-SSIM along a path). Unknown keys are errors, naming
+// the field.
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -36,7 +41,9 @@ struct SessionStep {
   bool camera_given = false;
   nlohmann::json params_override;      // partial RenderParams (object, maybe empty)
   std::optional<TransferFunction> transfer_function;  // from this step on (a preset name or an object)
-  bool capture_reference = false;
+  bool capture_reference = false;      // of the step's first frame
+  bool reference_every_frame = false;  // capture_reference: "every_frame"
+  std::optional<double> budget_ms;     // from this step on
   std::uint32_t frames = 1;
 };
 
@@ -48,8 +55,19 @@ struct SessionScript {
   RenderParams reference_params;
   std::uint32_t preview_width = 0;     // 0: no previews
   std::optional<std::uint32_t> wall_image_width;  // DIR/wall.png width (default: full wall)
+  std::optional<double> budget_ms;     // the frame budget from the first step on (none: no controller)
+  std::string controller = "voltune";  // one of kControllerNames (common/budget_controller.hpp)
+  std::vector<std::string> controller_toggles;
   std::vector<SessionStep> steps;
+
+  // Whether any step runs under a budget.
+  bool controlled() const;
 };
+
+// A budget as scripts and flags take it: a number in (0, 1e7] ms.
+Status check_budget_ms(double value, const std::string& what);
+// One of voltune, vtk, dfr.
+Status check_controller_name(const std::string& name, const std::string& what);
 
 Result<SessionScript> load_session_script(const std::string& path);
 Result<SessionScript> session_script_from_json(const nlohmann::json& j, const std::string& what);
