@@ -79,21 +79,39 @@ struct CellTf {
   }
 };
 
-// Whether the TF has alpha > 0 anywhere in [lo, hi] (piecewise linear: at
-// an end or at a control point inside).
-bool visible_between(const TransferFunction& tf, double lo, double hi) {
-  if (tf.evaluate(lo).a > 0.0 || tf.evaluate(hi).a > 0.0) return true;
-  return std::any_of(tf.points.begin(), tf.points.end(),
-                     [&](const TfPoint& p) { return p.value > lo && p.value < hi && p.rgba.a > 0.0; });
-}
+// Whether the TF has alpha > 0 anywhere between two table values (piecewise
+// linear: at an end or at a visible control point strictly inside), in O(1)
+// per entry from counts of visible points below each table value.
+class Visibility {
+ public:
+  Visibility(const TransferFunction& tf, std::uint32_t size) : at_(size), below_(size), up_to_(size) {
+    for (std::uint32_t i = 0; i < size; ++i) {
+      const double v = static_cast<double>(i) / (size - 1);
+      at_[i] = tf.evaluate(v).a > 0.0;
+      for (const TfPoint& p : tf.points) {
+        if (!(p.rgba.a > 0.0)) continue;
+        below_[i] += p.value < v;
+        up_to_[i] += p.value <= v;
+      }
+    }
+  }
+  bool between(std::uint32_t lo, std::uint32_t hi) const {
+    return at_[lo] || at_[hi] || (hi > lo && below_[hi] > up_to_[lo]);
+  }
+
+ private:
+  std::vector<bool> at_;
+  std::vector<std::uint32_t> below_, up_to_;  // visible points < and <= each table value
+};
 
 // All segments of one length (m table steps, the same cell length) in one
 // compositing direction, in O(cells) instead of O(cells) per segment: the
 // cells' opacity from a prefix sum of optical depth, the colour as a
 // difference of transmittance-weighted prefix sums. The weights are
 // relative to a reference cell that moves on once the transmittance from it
-// drops below e^-8 (so the difference loses at most ~3e-13 absolutely) and
-// stop once they no longer count (1e-30).
+// drops below e^-16 (so the difference loses at most ~1e-9 absolutely) and
+// stop where they no longer count: e^-18 of the segment's own start, whose
+// opacity is then 1 to float precision.
 class SegmentRun {
  public:
   explicit SegmentRun(std::uint32_t cells)
@@ -129,8 +147,8 @@ class SegmentRun {
   }
 
  private:
-  static constexpr double kRebase = 3.3546262790251185e-4;  // e^-8
-  static constexpr double kNegligible = 1e-30;
+  static constexpr double kRebase = 1.1253517471925912e-7;  // e^-16: the difference keeps ~1e-9
+  static constexpr double kNegligible = 1.7139084315420129e-15;  // e^-34: e^-18 of the segment's start
   std::vector<double> depth_;         // optical depth before cell k, from the first cell
   std::vector<glm::dvec3> weighted_;  // sum of T a rgb before cell k, T from the reference
   std::vector<double> through_;       // transmittance from the reference to cell k
@@ -149,13 +167,14 @@ PreintegrationTable build_preintegration_table(const TransferFunction& tf, doubl
   const std::uint32_t cells = (t.size - 1) * kCellsPerEntry;
   const CellTf cell_tf(tf, cells);
   const auto value = [&](std::uint32_t i) { return static_cast<double>(i) / (t.size - 1); };
+  const Visibility visibility(tf, t.size);
   // Stores one entry: empty exactly when the TF is 0 all along [front,
   // back] (the cells' middles could miss a sliver at an end, and emptiness
   // decides skipping); alpha never rounded to 0 otherwise.
   const auto store = [&](std::uint32_t front, std::uint32_t back, const glm::dvec3& associated, double opacity) {
     glm::vec4& e = t.texels[std::size_t{back} * t.size + front];
     const double mid = 0.5 * (value(front) + value(back));
-    if (!visible_between(tf, value(std::min(front, back)), value(std::max(front, back)))) {
+    if (!visibility.between(std::min(front, back), std::max(front, back))) {
       e = glm::vec4(glm::vec3(tf.evaluate(mid)), 0.0f);
     } else if (!(opacity > 0.0)) {
       e = glm::vec4(glm::vec3(tf.evaluate(mid)), std::numeric_limits<float>::min());
@@ -178,8 +197,9 @@ PreintegrationTable build_preintegration_table(const TransferFunction& tf, doubl
     for (std::uint32_t m = first; m < t.size; m += stride) {
       const double h = length / (m * kCellsPerEntry);  // ray length of one cell
       for (std::uint32_t c = 0; c < cells; ++c) {
-        alpha[c] = -std::expm1(-h * cell_tf.tau[c]);
-        keep[c] = std::exp(-h * cell_tf.tau[c]);
+        // One exp per cell: alpha's rounding is absolute here (it weighs colour).
+        keep[c] = cell_tf.tau[c] > 0.0 ? std::exp(-h * cell_tf.tau[c]) : 1.0;
+        alpha[c] = 1.0 - keep[c];
       }
       run.run(cell_tf, alpha, keep, h, m, [](std::uint32_t k) { return k; },
               [&](std::uint32_t i, const glm::dvec3& col, double a) { store(i, i + m, col, a); });
