@@ -93,7 +93,7 @@ struct ControllerOptions {
   // target) lowers the expected loss by switch_gain (relative). A switch must
   // be the choice on confirm_frames new frames in a row, unless the current
   // setting is predicted over emergency x budget.
-  double target = 0.95, keep_low = 0.75, keep_high = 1.08, switch_up = 0.85, switch_gain = 0.2, emergency = 1.3;
+  double target = 0.97, keep_low = 0.8, keep_high = 1.1, switch_up = 0.9, switch_gain = 0.2, emergency = 1.3;
   std::size_t confirm_frames = 2;
   // The baselines' imageFactor ceiling (VTK's MaximumImageSampleDistance is 10;
   // Equalizer's floor of 128 pixels would stop a 240-px tile at 1.9).

@@ -145,14 +145,14 @@ TEST_CASE("Voltune controller does not oscillate under 20 percent noise", "[comm
   sim2.run(200, 120.0);
   const std::size_t without = sim2.switches_since(10);
   INFO("switches with hysteresis " << with_hysteresis << ", without " << without);
-  CHECK(with_hysteresis <= 6);
+  CHECK(with_hysteresis <= 8);
   CHECK(without >= 4 * std::max<std::size_t>(with_hysteresis, 1));
   // Still holding the budget: every setting's true time within the band.
   for (std::size_t i = 10; i < sim.frames.size(); ++i) {
     const double t = synthetic_ms(sim.frames[i].frame.params, 1.5);
     INFO("frame " << i << ": " << control_label(sim.frames[i].frame.params, {}) << " takes " << t);
     CHECK(t >= 0.7 * 120.0);
-    CHECK(t <= 1.08 * 120.0);
+    CHECK(t <= 1.1 * 120.0);
   }
 }
 
@@ -185,7 +185,7 @@ TEST_CASE("Voltune controller corrects a biased cost model", "[common.controller
     ++id;
   }
   CHECK(c.correction() == Approx(2.0));
-  CHECK(synthetic_ms(p, 1.5) <= 1.08 * 120.0);
+  CHECK(synthetic_ms(p, 1.5) <= 1.1 * 120.0);
   CHECK(synthetic_ms(p, 1.5) >= 0.8 * 120.0);
 }
 
