@@ -85,6 +85,9 @@ set_tests_properties(gui.demo PROPERTIES TIMEOUT 180 LABELS "gui;wall")
 add_test(NAME gui.tf_editor COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/gui/tf_editor_test.sh"
          $<TARGET_FILE:voltune-head> $<TARGET_FILE:voltune-display> "${PROJECT_SOURCE_DIR}")
 set_tests_properties(gui.tf_editor PROPERTIES TIMEOUT 200 LABELS "gui;wall")
+add_test(NAME gui.synthetic COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/gui/synthetic_wall_test.sh"
+         $<TARGET_FILE:voltune-head> "${PROJECT_SOURCE_DIR}")
+set_tests_properties(gui.synthetic PROPERTIES TIMEOUT 180 LABELS "gui")
 add_test(NAME wall.windowed COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/wall/windowed_wall_test.sh"
          "${PROJECT_BINARY_DIR}" "${PROJECT_SOURCE_DIR}")
 set_tests_properties(wall.windowed PROPERTIES TIMEOUT 300 LABELS "wall;gui")

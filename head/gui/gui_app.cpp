@@ -36,6 +36,10 @@
 #include "head/gui/panels.hpp"
 #include "head/gui/pcp_view.hpp"
 #include "head/gui/preview_view.hpp"
+#include "head/gui/outlier_overlay.hpp"
+#include "head/gui/scale_panel.hpp"
+#include "head/pcp/plot_summary.hpp"
+#include "head/pcp/synthetic.hpp"
 #include "head/gui/tf_editor_model.hpp"
 #include "head/gui/tf_editor_panel.hpp"
 #include "head/gui/tf_latency.hpp"
@@ -125,6 +129,8 @@ class GuiApp {
         histogram_(std::move(histogram)), script_(std::move(script)), bookmarks_(std::move(bookmarks)) {
     bookmark_state_.path = o.bookmarks;
     model_.set_history_frames(o.history);
+    extras_.density = o.density == "on" ? DensityMode::On : o.density == "off" ? DensityMode::Off : DensityMode::Auto;
+    extras_.density_above = o.density_above;
   }
 
   int run(Window& window, GuiRenderer& renderer, const protocol::State& initial);
@@ -171,6 +177,19 @@ class GuiApp {
   pcp::PcpModel model_;
   std::unique_ptr<WallLink> link_;
   PcpView pcp_view_;
+  PlotExtras extras_;               // density mode, bands
+  pcp::OutlierRule outlier_rule_;
+  pcp::PlotSummary summary_;        // outliers and bands, recomputed when the plot changes
+  std::pair<std::uint64_t, std::uint64_t> selected_key_{~0ull, ~0ull};
+  static constexpr std::size_t kSelectedListed = 2000;
+  std::size_t selected_total_ = 0;
+  // At scale the plot takes the wall's records in batches (PcpModel::set_holding).
+  bool batch_records();
+  struct Batch {
+    Clock::time_point last_release{};
+    double last_refresh_ms = 0.0;  // what the plot cost in the frame of the last release
+    std::uint64_t releases = 0;
+  } batch_;
   ViewSettings view_;
   std::map<std::uint64_t, CameraPose> frame_poses_;  // frame id -> the pose it was requested with
   std::vector<pcp::SelectedFrame> selected_;
@@ -240,6 +259,24 @@ void GuiApp::go_back(const pcp::SelectedFrame& s) {
     link_->set_camera(r->camera);  // a frame of an earlier session: its exact camera
   }
   status_ = "back to frame " + std::to_string(s.frame_id) + "'s setting";
+}
+
+// From kBatchRows rows on, a refresh of the plot (lines, ranges, density,
+// bands) costs tens of ms, rasterising its new layer on lavapipe hundreds:
+// the records wait and go in together at most every max(250 ms, 4x the last
+// refresh), so the plot spends at most a fifth of the time refreshing and the
+// GUI frames between stay cheap. Brushes act at once.
+bool GuiApp::batch_records() {
+  constexpr std::size_t kBatchRows = 20'000;
+  const bool at_scale = model_.history().size() >= kBatchRows;
+  if (at_scale != model_.holding()) model_.set_holding(at_scale);
+  if (!model_.holding() || model_.held() == 0) return false;
+  const double wait_ms = std::max(250.0, 4.0 * batch_.last_refresh_ms);
+  if (ms_between(batch_.last_release, Clock::now()) < wait_ms) return false;
+  model_.release_held();
+  batch_.last_release = Clock::now();
+  ++batch_.releases;
+  return true;
 }
 
 void GuiApp::camera_input(const ScreenRect& preview) {
@@ -322,6 +359,10 @@ void GuiApp::apply_script() {
     if (a.aggregation) {
       model_.set_aggregation(*a.aggregation == "global" ? pcp::Aggregation::Global : pcp::Aggregation::PerNode);
     }
+    if (a.density) {
+      extras_.density = *a.density == "on" ? DensityMode::On : *a.density == "off" ? DensityMode::Off : DensityMode::Auto;
+    }
+    if (a.node_bands) extras_.bands = *a.node_bands;
     if (a.colour) {
       model_.set_colour_mode(*a.colour == "chronological" ? pcp::ColourMode::Chronological : pcp::ColourMode::ByNode);
     }
@@ -467,6 +508,9 @@ void GuiApp::side_panel(const ScreenRect& r, float width) {
   if (ImGui::CollapsingHeader("Views of interest")) {
     if (auto pose_to = bookmark_panel(bookmarks_, bookmark_state_, control_.pose())) control_.set_pose(*pose_to);
   }
+  if (ImGui::CollapsingHeader("Plot at scale: density, outliers", ImGuiTreeNodeFlags_DefaultOpen)) {
+    scale_panel(model_, extras_, outlier_rule_, summary_, pcp_view_);
+  }
   if (ImGui::CollapsingHeader("Nodes", ImGuiTreeNodeFlags_DefaultOpen)) node_panel(*link_);
   if (ImGui::CollapsingHeader("Plot")) {
     const PlotRequest req = plot_panel(model_, view_);
@@ -477,8 +521,17 @@ void GuiApp::side_panel(const ScreenRect& r, float width) {
     }
   }
   if (ImGui::CollapsingHeader("Selected frames", ImGuiTreeNodeFlags_DefaultOpen)) {
-    selected_ = model_.selected_frames();
+    // Again only when the plot or the brushes changed: at 1e5 rows this list is tens of ms.
+    if (const std::pair key{model_.revision(), model_.brush_revision()}; key != selected_key_) {
+      selected_ = model_.selected_frames(kSelectedListed);
+      selected_total_ = selected_.size() < kSelectedListed ? selected_.size() : model_.selected_count();
+      selected_key_ = key;
+    }
     ImGui::BeginChild("selected_child", ImVec2(0.0f, std::max(120.0f, ImGui::GetContentRegionAvail().y - 4.0f)));
+    if (selected_total_ > selected_.size()) {
+      ImGui::TextDisabled("%zu selected, the newest %zu listed (export selected CSV writes all)", selected_total_,
+                          selected_.size());
+    }
     if (auto go = selection_panel(selected_, model_.has_active_brushes())) go_back(*go);
     ImGui::EndChild();
   }
@@ -501,14 +554,18 @@ void GuiApp::plot_window(const ScreenRect& area, const ScreenRect& preview) {
   ImGui::SetNextWindowPos(ImVec2(area.x + 8.0f, top), ImGuiCond_FirstUseEver);
   ImGui::SetNextWindowSize(ImVec2(area.w - 16.0f, std::max(200.0f, area.h - top - 8.0f)), ImGuiCond_FirstUseEver);
   char title[160];
-  std::snprintf(title, sizeof(title), "Parallel coordinates: %zu lines, %zu axes, %.2f ms###pcp",
-                pcp_view_.lines_drawn(), model_.visible_axes().size(), pcp_view_.last_ms());
+  std::snprintf(title, sizeof(title), "Parallel coordinates: %zu %s, %zu axes, %.2f ms###pcp",
+                pcp_view_.lines_drawn(), pcp_view_.density_shown() ? "rows (density)" : "lines",
+                model_.visible_axes().size(), pcp_view_.last_ms());
   // The background is the renderer's: the preview under the plot is shown
   // dimmed by plot_alpha, elsewhere the cleared frame is the window colour.
   if (ImGui::Begin(title, &view_.show_plot,
                    ImGuiWindowFlags_NoScrollbar | ImGuiWindowFlags_NoSavedSettings | ImGuiWindowFlags_NoBackground)) {
     PcpView::legend(model_);
-    plot_ms_ = pcp_view_.draw(model_, {}, layered_);
+    const auto t0 = Clock::now();
+    summary_.update(model_, outlier_rule_);
+    extras_.summary = &summary_;
+    plot_ms_ = ms_between(t0, Clock::now()) + pcp_view_.draw(model_, {}, layered_, extras_);
     plot_rect_ = pcp_view_.canvas();
     const ImVec2 p = ImGui::GetWindowPos(), s = ImGui::GetWindowSize();
     plot_window_rect_ = {p.x, p.y, s.x, s.y};
@@ -624,6 +681,15 @@ int GuiApp::write_captures(const ImageRGBA8& frame_image, bool take_screenshot, 
   }
   j["lines"] = model_.lines().size();
   j["visible_axes"] = model_.visible_axes().size();
+  j["density"] = pcp_view_.density_shown();
+  for (const auto& o : summary_.outliers().outliers) j["outliers"].push_back(model_.node_ids()[o.node]);
+  if (!j.contains("outliers")) j["outliers"] = nlohmann::json::array();
+  j["outlier_colour"] = {std::lround(kOutlierColour.r * 255.0f), std::lround(kOutlierColour.g * 255.0f),
+                         std::lround(kOutlierColour.b * 255.0f)};
+  if (o_.synthetic > 0) {
+    j["synthetic_slow_nodes"] = nlohmann::json::array();
+    for (std::size_t i : pcp::synthetic_slow_nodes(synthetic_spec(o_))) j["synthetic_slow_nodes"].push_back(pcp::synthetic_node_id(i));
+  }
   std::ofstream(o_.screenshot + ".json") << j.dump(2) << "\n";
   return rc;
 }
@@ -694,6 +760,15 @@ nlohmann::json GuiApp::final_stats(const GuiRenderer& renderer) const {
   stats["window"] = {renderer.extent().width, renderer.extent().height};
   stats["validation_messages"] = renderer.validation_messages();
   stats["imgui_triangles_last_frame"] = ImGui::GetIO().MetricsRenderIndices / 3;
+  stats["plot_scale"] = {{"rows", model_.lines().size()}, {"density", pcp_view_.density_shown()},
+                         {"batched_releases", batch_.releases}, {"last_refresh_ms", batch_.last_refresh_ms},
+                         {"density_bin_ms_last", pcp_view_.density().last_bin_ms()},
+                         {"density_select_ms_last", pcp_view_.density().last_select_ms()},
+                         {"summary_ms_last", summary_.last_ms()}};
+  for (const auto& o : summary_.outliers().outliers) {
+    stats["plot_scale"]["outliers"].push_back({{"node", model_.node_ids()[o.node]}, {"median", o.median},
+                                               {"ratio", o.ratio}, {"score", o.score}});
+  }
   stats["plot_layer"] = {{"used", layered_}, {"rebuilds", pcp_view_.layer_rebuilds()},
                          {"renders", renderer.layer_renders()}, {"gui_frames", loop_.gui_frames}};
   return stats;
@@ -721,14 +796,20 @@ std::optional<int> GuiApp::frame(Window& window, GuiRenderer& renderer) {
   for (const std::uint64_t requested : link_->update(preview_width)) frame_poses_[requested] = control_.pose();
   while (frame_poses_.size() > 4096) frame_poses_.erase(frame_poses_.begin());
   records_ms_ = link_->timings().update_ms;
+  const bool released = batch_records();
   tiles_ms_ = link_->timings().wall_thread_tiles_ms;
   wall_cpu_ms_ = link_->timings().wall_thread_cpu_ms;
   apply_script();
 
   plot_ms_ = 0.0;
   plot_window(layout.area, layout.preview);
+  const double refresh_plot_ms = plot_ms_;
   draw_preview_overlays(ImGui::GetBackgroundDrawList(), layout.preview, *link_, view_,
                         plot_visible_ ? plot_window_rect_ : ScreenRect{});
+  if (extras_.bands) {
+    draw_outlier_tiles(ImGui::GetBackgroundDrawList(), layout.preview, wall_, model_, summary_.outliers(),
+                       plot_visible_ ? plot_window_rect_ : ScreenRect{});
+  }
   side_panel(layout.area, layout.side);
   send_tf();
   if (const std::uint64_t f = link_->plot_frame(); tf_latency_.wants(f)) {
@@ -743,6 +824,8 @@ std::optional<int> GuiApp::frame(Window& window, GuiRenderer& renderer) {
   const auto render_start = Clock::now();
   const bool rendered = renderer.render(capture ? &frame_image : nullptr);
   render_ms_ = ms_between(render_start, Clock::now());
+  // A refresh costs its plot work and rasterising the new layer (lavapipe: most of it).
+  if (released) batch_.last_refresh_ms = refresh_plot_ms + render_ms_;
   int rc = 0;
   if (capture && rendered && frame_image.width > 0) {
     rc = write_captures(frame_image, take_screenshot, layout);
@@ -768,6 +851,15 @@ int GuiApp::run(Window& window, GuiRenderer& renderer, const protocol::State& in
     return 1;
   }
   link_ = std::move(link).value();
+  if (o_.synthetic_rows > 0) {
+    // An earlier session's rows first (frame ids 1..R/N; live frames of the same id replace them).
+    const pcp::SyntheticSpec spec = synthetic_spec(o_);
+    const std::size_t per_node = (o_.synthetic_rows + spec.nodes - 1) / spec.nodes;
+    model_.set_history_frames(std::max(model_.history_frames(), per_node));
+    pcp::SyntheticScene scene{initial.volume, initial.transfer_function.name, initial.camera, initial.params};
+    pcp::for_each_session_record(spec, o_.synthetic_rows, scene, [&](const MetricRecord& r) { model_.add(r); });
+    std::printf("voltune-head gui: the plot holds %zu rows of a synthetic session\n", model_.lines().size());
+  }
   layered_ = renderer.layers_supported();
   loop_.started = loop_.last_frame = Clock::now();
   loop_.cpu_ms_at_start = process_cpu_ms();

@@ -21,6 +21,7 @@
 #include "head/gui/gui_app.hpp"
 #include "head/gui/gui_renderer.hpp"
 #include "head/gui/gui_script.hpp"
+#include "head/gui/synthetic_wall.hpp"
 #include "head/wall/local_wall.hpp"
 
 namespace voltune::gui {
@@ -89,12 +90,44 @@ CLI::App* add_gui_command(CLI::App& app, GuiOptions& o) {
   cmd->add_option("--stats", o.stats, "Write the GUI's timing figures (JSON) here at exit");
   cmd->add_option("--device", o.device, "Vulkan device: index or name substring (or VOLTUNE_DEVICE)");
   cmd->add_flag("--validate", o.validate, "Enable the Vulkan validation layer (or VOLTUNE_VALIDATION=1)");
+  cmd->add_option("--synthetic", o.synthetic, "Plot N simulated nodes (in this process, no daemons) instead of a wall")
+      ->check(CLI::Range(std::size_t{1}, pcp::kMaxSyntheticNodes));
+  cmd->add_option("--synthetic-seed", o.synthetic_seed, "Seed of the synthetic wall's records")->capture_default_str();
+  cmd->add_option("--synthetic-slow", o.synthetic_slow, "Slow nodes the synthetic wall plants (default N/33)");
+  cmd->add_option("--synthetic-rows", o.synthetic_rows,
+                  "First fill the plot with R rows of an earlier synthetic session (density benchmark)")
+      ->check(CLI::Range(std::size_t{1}, std::size_t{2'000'000}));
+  cmd->add_option("--density", o.density, "Plot density mode: auto, on or off")
+      ->capture_default_str()->check(CLI::IsMember({"auto", "on", "off"}));
+  cmd->add_option("--density-above", o.density_above, "Auto density above this many lines")
+      ->capture_default_str()->check(CLI::Range(std::size_t{1}, std::size_t{10'000'000}));
   return cmd;
 }
 
+pcp::SyntheticSpec synthetic_spec(const GuiOptions& o) {
+  pcp::SyntheticSpec spec;
+  spec.nodes = o.synthetic;
+  spec.seed = o.synthetic_seed;
+  if (o.synthetic_slow) spec.slow_nodes = *o.synthetic_slow;
+  return spec;
+}
+
 int run_gui_command(const GuiOptions& o) {
+  if (o.synthetic > 0 && (!o.wall.empty() || o.demo)) {
+    std::cerr << "voltune-head gui: --synthetic replaces --wall and --demo; give one of them\n";
+    return 2;
+  }
+  if (o.synthetic == 0 && (o.synthetic_rows > 0 || o.synthetic_slow)) {
+    std::cerr << "voltune-head gui: --synthetic-rows and --synthetic-slow need --synthetic N\n";
+    return 2;
+  }
+  if (o.synthetic > 0 && o.synthetic_slow && *o.synthetic_slow > o.synthetic) {
+    std::cerr << "voltune-head gui: --synthetic-slow " << *o.synthetic_slow << ": more slow nodes than the "
+              << o.synthetic << " nodes\n";
+    return 2;
+  }
   const std::string wall_path = !o.wall.empty() ? o.wall : o.demo ? find_config("local-5x1.json") : std::string{};
-  if (wall_path.empty()) {
+  if (wall_path.empty() && o.synthetic == 0) {
     std::cerr << "voltune-head gui: --wall is required (or --demo for the local wall)\n";
     return 2;
   }
@@ -102,7 +135,7 @@ int run_gui_command(const GuiOptions& o) {
     std::cerr << "voltune-head gui: --screenshot needs --frames N\n";
     return 2;
   }
-  auto wall = load_wall_config(wall_path);
+  auto wall = o.synthetic > 0 ? synthetic_wall_config(synthetic_spec(o)) : load_wall_config(wall_path);
   if (!wall) {
     std::cerr << "voltune-head gui: " << wall.error().message << "\n";
     return 2;
@@ -211,6 +244,14 @@ int run_gui_command(const GuiOptions& o) {
       }
       std::printf("voltune-head gui: started %zu display daemons of %s (logs in %s)\n", wall->nodes.size(),
                   wall->name.c_str(), lw.log_dir.c_str());
+    }
+    std::unique_ptr<SyntheticWall> synthetic;
+    if (o.synthetic > 0) {
+      synthetic = SyntheticWall::start(*wall, synthetic_spec(o));
+      std::string slow;
+      for (std::size_t i : pcp::synthetic_slow_nodes(synthetic_spec(o))) slow += " " + pcp::synthetic_node_id(i);
+      std::printf("voltune-head gui: synthetic wall of %zu nodes (seed %llu), slow nodes:%s\n", wall->nodes.size(),
+                  static_cast<unsigned long long>(o.synthetic_seed), slow.empty() ? " none" : slow.c_str());
     }
     const DaemonPidsGuard pids_guard;  // destroyed before `daemons`
     const CameraPose home{*orbit, glm::dvec3(0.0)};

@@ -10,6 +10,7 @@
 #include <CLI/CLI.hpp>
 
 #include "common/param_flags.hpp"
+#include "head/pcp/synthetic.hpp"
 
 namespace voltune::gui {
 
@@ -37,9 +38,20 @@ struct GuiOptions {
   bool quit_nodes = false;         // tell the daemons to exit when the window closes (always with --demo)
   bool insecure = false;           // a wall beyond loopback without CURVE keys (shown in the window)
   std::string stats;               // write the timing figures as JSON here
+  // --synthetic N: N simulated nodes in this process instead of a wall file
+  // (head/gui/synthetic_wall.hpp); --synthetic-rows R first fills the plot
+  // with R rows of an earlier synthetic session (a long session's records).
+  std::size_t synthetic = 0;
+  std::uint64_t synthetic_seed = 1;
+  std::optional<std::size_t> synthetic_slow;
+  std::size_t synthetic_rows = 0;
+  std::string density = "auto";    // the plot's density mode: auto | on | off
+  std::size_t density_above = 1000;  // auto: density above this many lines
 };
 
 CLI::App* add_gui_command(CLI::App& app, GuiOptions& options);
+// The synthetic wall the options ask for.
+pcp::SyntheticSpec synthetic_spec(const GuiOptions& options);
 int run_gui_command(const GuiOptions& options);
 
 // Whether a window can be opened here (DISPLAY or WAYLAND_DISPLAY is set).

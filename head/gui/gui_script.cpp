@@ -64,7 +64,7 @@ Result<GuiAction> action_from_json(const nlohmann::json& a, const std::string& a
   static const char* const keys[] = {"frame", "camera", "params", "tf", "capture_reference", "clear", "history",
                                      "aggregation", "colour", "brush", "clear_brushes", "export_csv",
                                      "export_plot", "bookmark", "recall", "tf_points", "tf_point", "tf_undo",
-                                     "tf_redo", "export_tf", "export_tf_paraview"};
+                                     "tf_redo", "export_tf", "export_tf_paraview", "density", "node_bands"};
   for (const auto& [key, value] : a.items()) {
     if (std::find(std::begin(keys), std::end(keys), key) == std::end(keys)) {
       return make_error(at + ": unknown key '" + key + "'");
@@ -121,6 +121,19 @@ Result<GuiAction> action_from_json(const nlohmann::json& a, const std::string& a
       return make_error(at + ".colour: 'node' or 'chronological', not '" + *s + "'");
     }
     out.colour = *s;
+  }
+  if (a.contains("density")) {
+    auto s = string_at(a, "density", at);
+    if (!s) return s.error();
+    if (*s != "auto" && *s != "on" && *s != "off") {
+      return make_error(at + ".density: 'auto', 'on' or 'off', not '" + *s + "'");
+    }
+    out.density = *s;
+  }
+  if (a.contains("node_bands")) {
+    auto b = bool_at(a, "node_bands", at);
+    if (!b) return b.error();
+    out.node_bands = *b;
   }
   if (a.contains("brush")) {
     const auto& b = a["brush"];

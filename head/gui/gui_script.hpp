@@ -12,7 +12,8 @@
 // "chronological"), brush ({axis: a record key as in the plot, range: [t0,
 // t1] along the axis, 0 = bottom, 1 = top}), clear_brushes, export_csv,
 // export_plot, bookmark (save the current view under a name), recall
-// (a bookmark's name). Unknown keys are errors naming the action.
+// (a bookmark's name), density ("auto" | "on" | "off"), node_bands (true |
+// false). Unknown keys are errors naming the action.
 // Transfer-function editor (head/gui/tf_editor_model.hpp), applied in this
 // order within an action: tf (a preset or file, loaded into the editor),
 // tf_points (all points: [[v, r, g, b, a], ...], valid), tf_point (one edit:
@@ -56,6 +57,8 @@ struct GuiAction {
   bool clear = false;
   std::optional<std::size_t> history;
   std::optional<std::string> aggregation, colour;
+  std::optional<std::string> density;  // "auto" | "on" | "off" (the plot's density mode)
+  std::optional<bool> node_bands;      // the wall's and the outlier nodes' bands
   std::optional<ScriptBrush> brush;
   bool clear_brushes = false;
   std::optional<std::string> export_csv, export_plot;

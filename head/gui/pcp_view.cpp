@@ -1,5 +1,7 @@
 #include "head/gui/pcp_view.hpp"
 
+#include "head/gui/pcp_density_view.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -93,7 +95,19 @@ void PcpView::legend(const pcp::PcpModel& model) {
   }
 }
 
-double PcpView::draw(pcp::PcpModel& model, const PcpViewStyle& style, bool layered) {
+void PcpView::draw_extras(ImDrawList* target, ImVec2 origin, const pcp::PcpModel& model, const PlotExtras& extras) {
+  if (!extras.bands || extras.summary == nullptr) return;
+  const pcp::PlotSummary& sum = *extras.summary;
+  draw_band(target, origin, axes_, model, sum.wall(), IM_COL32(230, 230, 230, 40), IM_COL32(255, 255, 255, 150), 1.5f);
+  const ImU32 fill = to_imgui(kOutlierColour, 0.22f), line = to_imgui(kOutlierColour, 0.55f);
+  for (std::size_t i = 0; i < sum.outlier_bands().size(); ++i) {
+    const auto& band = sum.outlier_bands()[i];
+    draw_node_lines(target, origin, axes_, model, band.node, line, 1.0f);
+    draw_band(target, origin, axes_, model, band, fill, to_imgui(kOutlierColour), 2.5f);
+  }
+}
+
+double PcpView::draw(pcp::PcpModel& model, const PcpViewStyle& style, bool layered, const PlotExtras& extras) {
   const auto t0 = Clock::now();
   const ImVec2 origin = ImGui::GetCursorScreenPos();
   ImVec2 size = ImGui::GetContentRegionAvail();
@@ -113,7 +127,20 @@ double PcpView::draw(pcp::PcpModel& model, const PcpViewStyle& style, bool layer
   margins.right = 30.0f;
   margins.top = 2.0f * text_h + 8.0f;  // two rows of staggered axis labels
   margins.bottom = 6.0f;
-  model.layout_into(lines_, size.x, size.y, margins);
+  density_shown_ = extras.wants_density(model.lines().size());
+  rows_shown_ = model.lines().size();
+  // Lines are laid out again only when what they show changed (at 2000
+  // lines that is most of a redraw's cost); density mode lays out none.
+  const LayoutKey lkey{model.revision(), model.brush_revision(), static_cast<int>(model.colour_mode()), size.x, size.y,
+                       margins.left};
+  if (density_shown_) {
+    density_.update(model);
+    if (!lines_.empty()) lines_.clear();
+    layout_key_ = {};
+  } else if (!(lkey == layout_key_)) {
+    model.layout_into(lines_, size.x, size.y, margins);
+    layout_key_ = lkey;
+  }
   axes_ = model.axes_layout(size.x, size.y, margins, 5);
 
   ImDrawList* dl = ImGui::GetWindowDrawList();
@@ -130,6 +157,11 @@ double PcpView::draw(pcp::PcpModel& model, const PcpViewStyle& style, bool layer
         target->AddRectFilled(at(a.x - 5.0f, yc - hb), at(a.x + 5.0f, yc + hb), kBandColour);
       }
     }
+    if (density_shown_) {
+      draw_density(target, origin, axes_, density_, any_brush);
+      draw_extras(target, origin, model, extras);
+      return;
+    }
     for (int pass = 0; pass < 2; ++pass) {
       const bool want_selected = pass == 1;
       for (const auto& line : lines_) {
@@ -142,6 +174,7 @@ double PcpView::draw(pcp::PcpModel& model, const PcpViewStyle& style, bool layer
                             dim ? style.unselected_thickness : style.selected_thickness);
       }
     }
+    draw_extras(target, origin, model, extras);
   };
   if (!layered) {
     draw_lines(dl);
@@ -159,11 +192,16 @@ double PcpView::draw(pcp::PcpModel& model, const PcpViewStyle& style, bool layer
       key.add(a.y_missing);
       key.add(a.band_height);
     }
-    for (const auto& line : lines_) {
-      key.add(line.selected);
-      key.add(line.colour);
-      key.bytes(line.points.data(), line.points.size() * sizeof(pcp::Point2));
+    // What the lines (or the density) show, by the counters of what they
+    // derive from, not by every point: O(1) a frame at any number of rows.
+    key.add(density_shown_);
+    if (density_shown_) {
+      key.add(density_.counts_revision());
+    } else {
+      key.add(layout_key_);
     }
+    key.add(extras.bands);
+    key.add(extras.summary != nullptr ? extras.summary->revision() : 0);
     if (!layer_) layer_ = std::make_unique<ImDrawList>(ImGui::GetDrawListSharedData());
     if (key.h != layer_key_ || layer_->CmdBuffer.Size == 0) {
       layer_->_ResetForNewFrame();
@@ -209,6 +247,26 @@ double PcpView::draw(pcp::PcpModel& model, const PcpViewStyle& style, bool layer
     const bool moving = drag_ == Drag::Move && drag_axis_ == static_cast<int>(i);
     const float lx = moving ? ImGui::GetIO().MousePos.x - origin.x : a.x;
     dl->AddText(at(lx - ls.x * 0.5f, row), moving ? kBrushEdge : kAxisColour, buf);
+  }
+  // The outlier nodes named at the right end of their median line.
+  if (extras.bands && extras.summary != nullptr && !axes_.empty()) {
+    const auto& a = axes_.back();
+    const auto& sum = *extras.summary;
+    std::vector<std::pair<float, std::size_t>> labels;  // y, outlier; pushed apart so none overlap
+    for (std::size_t i = 0; i < sum.outlier_bands().size(); ++i) {
+      const double v = sum.outlier_bands()[i].axes[pcp::index_of(a.id)].median;
+      labels.emplace_back(axis_y(a, model.position(a.id, std::isnan(v) ? std::nullopt : std::optional<double>(v)).t) - text_h, i);
+    }
+    std::sort(labels.begin(), labels.end());
+    for (std::size_t i = 1; i < labels.size(); ++i) labels[i].first = std::max(labels[i].first, labels[i - 1].first + text_h);
+    for (const auto& [y, i] : labels) {
+      const auto& o = sum.outliers().outliers[i];
+      const std::string& id = o.node < model.node_ids().size() ? model.node_ids()[o.node] : std::string("?");
+      std::snprintf(buf, sizeof(buf), "%s %.1fx", id.c_str(), o.ratio);
+      const float w = ImGui::CalcTextSize(buf).x;
+      dl->AddRectFilled(at(size.x - w - 4.0f, y), at(size.x, y + text_h), IM_COL32(0, 0, 0, 160));
+      dl->AddText(at(size.x - w - 2.0f, y), to_imgui(kOutlierColour), buf);
+    }
   }
   // Band names once, left of the first axis.
   if (!axes_.empty()) {

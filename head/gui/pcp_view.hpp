@@ -16,7 +16,9 @@
 #include <imgui.h>
 
 #include "head/gui/gui_renderer.hpp"
+#include "head/pcp/density.hpp"
 #include "head/pcp/model.hpp"
+#include "head/pcp/plot_summary.hpp"
 
 namespace voltune::gui {
 
@@ -25,6 +27,20 @@ struct PcpViewStyle {
   float unselected_thickness = 1.0f;
   float unselected_alpha = 0.16f;
 };
+
+// The plot at scale (docs/gui.md, "Readable at scale"): density instead of
+// lines above a number of rows, and the wall's and the outlier nodes' bands.
+enum class DensityMode { Auto, On, Off };
+struct PlotExtras {
+  DensityMode density = DensityMode::Auto;
+  std::size_t density_above = 1000;   // Auto: density when the plot has more lines than this
+  bool bands = true;                  // the wall's band, the outliers' bands and lines
+  const pcp::PlotSummary* summary = nullptr;  // outliers and bands (up to date)
+  bool wants_density(std::size_t lines) const {
+    return density == DensityMode::On || (density == DensityMode::Auto && lines > density_above);
+  }
+};
+inline constexpr pcp::Rgba kOutlierColour{1.0f, 0.22f, 0.16f, 1.0f};
 
 class PcpView {
  public:
@@ -36,7 +52,8 @@ class PcpView {
   // the plot's dearest part and change only when records arrive or the user
   // touches the plot. The rest (axes, ticks, labels, brushes) goes to the
   // window as usual, on top.
-  double draw(pcp::PcpModel& model, const PcpViewStyle& style = {}, bool layered = false);
+  double draw(pcp::PcpModel& model, const PcpViewStyle& style = {}, bool layered = false,
+              const PlotExtras& extras = {});
   // The line layer of the last layered draw() and what it shows (a key that
   // changes whenever its content does).
   const ImDrawList* line_layer() const { return layer_.get(); }
@@ -47,13 +64,27 @@ class PcpView {
   // The canvas of the last draw(), in window coordinates.
   ScreenRect canvas() const { return canvas_; }
   double last_ms() const { return last_ms_; }
-  std::size_t lines_drawn() const { return lines_.size(); }
+  std::size_t lines_drawn() const { return rows_shown_; }
+  bool density_shown() const { return density_shown_; }
+  const pcp::DensityModel& density() const { return density_; }
 
  private:
   int axis_at(float x) const;  // index into axes_ within a few pixels, or -1
   void axis_menu(pcp::PcpModel& model);
 
+  void draw_extras(ImDrawList* target, ImVec2 origin, const pcp::PcpModel& model, const PlotExtras& extras);
+
   std::vector<pcp::PolylineGeometry> lines_;  // reused frame after frame
+  // What lines_ was laid out for: re-laid only when one of these changes.
+  struct LayoutKey {
+    std::uint64_t revision = ~0ull, brushes = ~0ull;
+    int colour = -1;
+    float w = 0.0f, h = 0.0f, left = 0.0f;
+    bool operator==(const LayoutKey&) const = default;
+  } layout_key_;
+  pcp::DensityModel density_;
+  std::size_t rows_shown_ = 0;
+  bool density_shown_ = false;
   std::vector<pcp::AxisGeometry> axes_;
   std::vector<ImVec2> points_;
   ScreenRect canvas_;

@@ -1,6 +1,9 @@
 // How long the head's parallel-coordinates model takes per redraw: 5 nodes x
 // 20 frames x 12 visible axes (the target is well under 1 ms). Prints figures;
 // asserts nothing. Usage: voltune-pcp-bench [nodes] [frames] [iterations]
+// At scale (issue 16.2): voltune-pcp-bench density [rows] [nodes] [iterations]
+// times what a new wall frame and a brush cost in density mode over a
+// synthetic session of `rows` rows (default 1e5 of 100 nodes).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -10,7 +13,10 @@
 #include <string>
 #include <vector>
 
+#include "head/pcp/density.hpp"
 #include "head/pcp/model.hpp"
+#include "head/pcp/plot_summary.hpp"
+#include "head/pcp/synthetic.hpp"
 
 using namespace voltune;
 using namespace voltune::pcp;
@@ -69,7 +75,59 @@ void print(const char* what, const Stats& s) {
 
 }  // namespace
 
+int density_bench(std::size_t rows, std::size_t nodes, int iterations) {
+  SyntheticSpec spec;
+  spec.nodes = nodes;
+  PcpModel model;
+  model.set_history_frames((rows + nodes - 1) / nodes);
+  for_each_session_record(spec, rows, {}, [&](const MetricRecord& r) { model.add(r); });
+  const SyntheticLayout layout = synthetic_layout(spec);
+  std::printf("voltune-pcp-bench density: %zu rows (%zu nodes), %zu visible axes, %d iterations\n",
+              model.lines().size(), nodes, model.visible_axes().size(), iterations);
+  DensityModel density;
+  PlotSummary summary;
+  density.update(model);
+  summary.update(model, {});
+  std::uint64_t next = 1'000'000;
+  volatile std::size_t sink = 0;
+  print("a wall frame's records into the model", measure(iterations, [&](int) {
+          for (std::size_t n = 0; n < nodes; ++n) model.add(synthetic_record(spec, layout, n, next, {}));
+          ++next;
+        }));
+  print("  + lines() and ranges", measure(iterations, [&](int) {
+          for (std::size_t n = 0; n < nodes; ++n) model.add(synthetic_record(spec, layout, n, next, {}));
+          ++next;
+          sink = sink + model.lines().size() + static_cast<std::size_t>(model.range(AxisId::TimeMs).max);
+        }));
+  print("  + density re-binned", measure(iterations, [&](int) {
+          for (std::size_t n = 0; n < nodes; ++n) model.add(synthetic_record(spec, layout, n, next, {}));
+          ++next;
+          density.update(model);
+          sink = sink + density.rows();
+        }));
+  print("  + outliers and bands (the whole refresh)", measure(iterations, [&](int) {
+          for (std::size_t n = 0; n < nodes; ++n) model.add(synthetic_record(spec, layout, n, next, {}));
+          ++next;
+          density.update(model);
+          summary.update(model, {});
+          sink = sink + density.rows() + summary.outliers().outliers.size();
+        }));
+  print("density unchanged (a GUI frame without news)", measure(iterations, [&](int) { sink = sink + density.update(model); }));
+  print("brush update (new brush, selection recounted)", measure(iterations, [&](int i) {
+          model.clear_brushes();
+          model.add_brush(AxisId::TimeMs, {5.0 + (i % 7), 60.0});
+          density.update(model);
+          sink = sink + density.selected_rows();
+        }));
+  std::printf("selected rows at the last brush: %zu of %zu\n", density.selected_rows(), density.rows());
+  return 0;
+}
+
 int main(int argc, char** argv) {
+  if (argc > 1 && std::string(argv[1]) == "density") {
+    return density_bench(argc > 2 ? std::strtoul(argv[2], nullptr, 10) : 100000,
+                         argc > 3 ? std::strtoul(argv[3], nullptr, 10) : 100, argc > 4 ? std::atoi(argv[4]) : 20);
+  }
   const std::size_t nodes = argc > 1 ? std::strtoul(argv[1], nullptr, 10) : 5;
   const std::size_t frames = argc > 2 ? std::strtoul(argv[2], nullptr, 10) : 20;
   const int iterations = argc > 3 ? std::atoi(argv[3]) : 5000;

@@ -48,12 +48,18 @@ void DensityModel::bin_rows(const PcpModel& model) {
   rows_ = lines.size();
   const std::size_t na = axes_.size();
   binned_.resize(rows_ * na);
+  std::vector<std::size_t> index(na);
+  std::vector<AxisSettings> settings(na);
+  std::vector<AxisRange> ranges(na);
   for (std::size_t k = 0; k < na; ++k) {
-    const std::size_t a = index_of(axes_[k]);
-    const AxisSettings& s = model.settings(axes_[k]);
-    const AxisRange range = model.range(axes_[k]);
-    for (std::size_t i = 0; i < rows_; ++i) {
-      const AxisPosition p = axis_position(s, range, lines[i].values[a]);
+    index[k] = index_of(axes_[k]);
+    settings[k] = model.settings(axes_[k]);
+    ranges[k] = model.range(axes_[k]);
+  }
+  // Row by row: every line is read once (they are ~400 bytes apart).
+  for (std::size_t i = 0; i < rows_; ++i) {
+    for (std::size_t k = 0; k < na; ++k) {
+      const AxisPosition p = axis_position(settings[k], ranges[k], lines[i].values[index[k]]);
       binned_[i * na + k] = static_cast<std::uint16_t>(density_bin(p.t, bins_));
     }
   }

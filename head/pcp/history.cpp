@@ -1,6 +1,7 @@
 #include "head/pcp/history.hpp"
 
 #include <algorithm>
+#include <queue>
 #include <cassert>
 #include <cmath>
 
@@ -165,17 +166,32 @@ std::span<const HistoryEntry> PcpHistory::node_entries(std::size_t node) const {
 }
 
 std::vector<PcpLine> PcpHistory::per_node_lines() const {
+  std::vector<PcpLine> lines;
+  per_node_lines_into(lines);
+  return lines;
+}
+
+void PcpHistory::per_node_lines_into(std::vector<PcpLine>& lines) const {
+  // Each node's list is sorted by frame: a k-way merge by (frame, node)
+  // costs n log(nodes), a sort of all n log n (at 1e5 lines: 7 vs 17).
   std::vector<const HistoryEntry*> all;
   all.reserve(size());
-  for (const auto& list : nodes_)
-    for (const auto& e : list) all.push_back(&e);
-  std::sort(all.begin(), all.end(), [](const HistoryEntry* a, const HistoryEntry* b) {
-    return a->frame_id != b->frame_id ? a->frame_id < b->frame_id : a->node < b->node;
-  });
-  std::vector<PcpLine> lines;
-  lines.reserve(all.size());
-  for (const auto* e : all) lines.push_back({e->node, e->frame_id, e->values, e->params, false, 1});
-  return lines;
+  using Head = std::pair<std::uint64_t, std::size_t>;  // (frame, node): the order of the lines
+  std::priority_queue<Head, std::vector<Head>, std::greater<>> heads;
+  std::vector<std::size_t> next(nodes_.size(), 0);
+  for (std::size_t n = 0; n < nodes_.size(); ++n)
+    if (!nodes_[n].empty()) heads.push({nodes_[n][0].frame_id, n});
+  while (!heads.empty()) {
+    const std::size_t n = heads.top().second;
+    heads.pop();
+    all.push_back(&nodes_[n][next[n]]);
+    if (++next[n] < nodes_[n].size()) heads.push({nodes_[n][next[n]].frame_id, n});
+  }
+  lines.resize(all.size());
+  for (std::size_t i = 0; i < all.size(); ++i) {
+    const HistoryEntry& e = *all[i];
+    lines[i] = {e.node, e.frame_id, e.values, e.params, false, 1};
+  }
 }
 
 std::vector<PcpLine> PcpHistory::global_lines() const {

@@ -79,6 +79,8 @@ class PcpHistory {
 
   // One line per entry, by frame id then node (so newer lines draw on top).
   std::vector<PcpLine> per_node_lines() const;
+  // The same into `out`, reusing its memory (1e5 lines are ~40 MB).
+  void per_node_lines_into(std::vector<PcpLine>& out) const;
   // One line per frame for the newest `frames()` frame ids, oldest first.
   std::vector<PcpLine> global_lines() const;
 

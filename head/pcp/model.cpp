@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 namespace voltune::pcp {
@@ -53,8 +54,25 @@ std::size_t PcpModel::node_for(const std::string& id) {
   return node_ids_.size() - 1;
 }
 
+void PcpModel::set_holding(bool holding) {
+  holding_ = holding;
+  if (!holding) release_held();
+}
+
+void PcpModel::release_held() {
+  if (held_.empty()) return;
+  bool changed = false;
+  for (const auto& e : held_) changed |= history_.add(e) != AddOutcome::DroppedOld;
+  held_.clear();
+  if (changed) invalidate();
+}
+
 AddOutcome PcpModel::add(const MetricRecord& record) {
   const std::size_t node = node_for(record.node);
+  if (holding_) {
+    held_.push_back(make_entry(record, node));
+    return AddOutcome::Inserted;  // as far as the caller can know yet
+  }
   const AddOutcome outcome = history_.add(make_entry(record, node));
   if (outcome != AddOutcome::DroppedOld) invalidate();
   return outcome;
@@ -98,7 +116,8 @@ void PcpModel::set_aggregation(Aggregation a) {
 
 const std::vector<PcpLine>& PcpModel::lines() const {
   if (lines_dirty_) {
-    lines_ = aggregation_ == Aggregation::PerNode ? history_.per_node_lines() : history_.global_lines();
+    if (aggregation_ == Aggregation::PerNode) history_.per_node_lines_into(lines_);  // reuses the buffer
+    else lines_ = history_.global_lines();
     lines_dirty_ = false;
   }
   return lines_;
@@ -201,12 +220,35 @@ void PcpModel::reset_axes() {
 
 void PcpModel::ensure_ranges() const {
   if (!ranges_dirty_) return;
+  // effective_range depends only on the least and greatest value it takes
+  // (finite; positive on a log axis), so one pass over the lines finds those
+  // for every axis and each axis' range is computed from its two: reading
+  // 1e5 lines once instead of once per axis (~20x less memory traffic).
   const auto& ls = lines();
-  std::vector<double> column(ls.size());
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  std::array<double, kAxisCount> lo, hi, plo, phi;
+  lo.fill(kInf);
+  hi.fill(-kInf);
+  plo.fill(kInf);
+  phi.fill(-kInf);
+  for (const auto& l : ls) {
+    for (std::size_t a = 0; a < kAxisCount; ++a) {
+      const double v = l.values[a];
+      if (!std::isfinite(v)) continue;
+      lo[a] = std::min(lo[a], v);
+      hi[a] = std::max(hi[a], v);
+      if (v > 0.0) {
+        plo[a] = std::min(plo[a], v);
+        phi[a] = std::max(phi[a], v);
+      }
+    }
+  }
   for (const auto& d : axis_defs()) {
     const std::size_t a = index_of(d.id);
-    for (std::size_t i = 0; i < ls.size(); ++i) column[i] = ls[i].values[a];
-    ranges_[a] = effective_range(d, settings_[a], column, node_ids_.size());
+    const bool log = settings_[a].scale == Scale::Log;
+    const double ends[2] = {log ? plo[a] : lo[a], log ? phi[a] : hi[a]};
+    const bool any = ends[0] <= ends[1];
+    ranges_[a] = effective_range(d, settings_[a], std::span<const double>(ends, any ? 2 : 0), node_ids_.size());
   }
   ranges_dirty_ = false;
 }
@@ -297,10 +339,28 @@ bool PcpModel::is_selected(const PcpLine& line) const {
   return true;
 }
 
-std::vector<SelectedFrame> PcpModel::selected_frames() const {
+std::size_t PcpModel::selected_count() const {
+  std::size_t n = 0;
+  for (const auto& l : lines()) n += is_selected(l) ? 1 : 0;
+  return n;
+}
+
+std::vector<SelectedFrame> PcpModel::selected_frames(std::size_t limit) const {
+  const auto& ls = lines();
+  std::vector<std::size_t> picked;
+  for (std::size_t i = 0; i < ls.size(); ++i)
+    if (is_selected(ls[i])) picked.push_back(i);
+  const auto newer = [&](std::size_t a, std::size_t b) {
+    return ls[a].frame_id != ls[b].frame_id ? ls[a].frame_id > ls[b].frame_id : ls[a].node < ls[b].node;
+  };
+  if (picked.size() > limit) {
+    std::partial_sort(picked.begin(), picked.begin() + static_cast<std::ptrdiff_t>(limit), picked.end(), newer);
+    picked.resize(limit);
+  }
   std::vector<SelectedFrame> out;
-  for (const auto& l : lines()) {
-    if (!is_selected(l)) continue;
+  out.reserve(picked.size());
+  for (std::size_t i : picked) {
+    const PcpLine& l = ls[i];
     SelectedFrame f;
     f.node = l.node;
     if (l.node != kNoNode && l.node < node_ids_.size()) f.node_id = node_ids_[l.node];

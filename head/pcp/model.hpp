@@ -95,6 +95,13 @@ class PcpModel {
   // Extracts every axis value now (cached) and files the record under its
   // node; an unknown node id gets the next node index.
   AddOutcome add(const MetricRecord& record);
+  // At scale: while holding, add() files records aside (held()); release_held()
+  // puts them all in at once, so lines, ranges and what views derive from
+  // them are recomputed once per batch, not once per wall frame.
+  void set_holding(bool holding);  // false releases what is held
+  bool holding() const { return holding_; }
+  std::size_t held() const { return held_.size(); }
+  void release_held();
   void set_history_frames(std::size_t n);  // default 20; shrinking trims each node's oldest
   std::size_t history_frames() const { return history_.frames(); }
   void clear();                             // history and its counters; settings, brushes stay
@@ -164,7 +171,9 @@ class PcpModel {
   // On every visible brushed axis, the line's value is in one of its brushes.
   bool is_selected(const PcpLine& line) const;
   // The selected lines, newest frame first, then by node.
-  std::vector<SelectedFrame> selected_frames() const;
+  // With `limit`, only the newest `limit` of them (a list to show at 1e5 rows).
+  std::vector<SelectedFrame> selected_frames(std::size_t limit = static_cast<std::size_t>(-1)) const;
+  std::size_t selected_count() const;
 
   // --- geometry
   // One poly-line per line of lines() (same order), a point on every visible
@@ -194,6 +203,8 @@ class PcpModel {
   std::size_t node_for(const std::string& id);
 
   PcpHistory history_;
+  bool holding_ = false;
+  std::vector<HistoryEntry> held_;
   std::vector<std::string> node_ids_;
   Aggregation aggregation_ = Aggregation::PerNode;
   ColourMode colour_mode_ = ColourMode::ByNode;

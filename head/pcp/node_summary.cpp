@@ -7,14 +7,6 @@ namespace voltune::pcp {
 
 namespace {
 
-// Type 7 quantile of sorted finite values.
-double quantile_sorted(const std::vector<double>& v, double q) {
-  const double h = q * static_cast<double>(v.size() - 1);
-  const auto lo = static_cast<std::size_t>(std::floor(h));
-  const std::size_t hi = std::min(lo + 1, v.size() - 1);
-  return v[lo] + (h - static_cast<double>(lo)) * (v[hi] - v[lo]);
-}
-
 void drop_non_finite(std::vector<double>& v) {
   v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); }), v.end());
 }
@@ -24,14 +16,13 @@ Band band_of(const Entries& entries, std::size_t node, std::size_t rows, std::sp
   Band b;
   b.node = node;
   b.rows = rows;
-  std::vector<double> column;
-  column.reserve(rows);
-  for (AxisId id : axes) {
-    const std::size_t a = index_of(id);
-    column.clear();
-    entries([&](const HistoryEntry& e) { column.push_back(e.values[a]); });
-    b.axes[a] = quartiles(std::move(column));
-  }
+  // One pass over the entries fills every axis' column.
+  std::vector<std::vector<double>> columns(axes.size());
+  for (auto& c : columns) c.reserve(rows);
+  entries([&](const HistoryEntry& e) {
+    for (std::size_t k = 0; k < axes.size(); ++k) columns[k].push_back(e.values[index_of(axes[k])]);
+  });
+  for (std::size_t k = 0; k < axes.size(); ++k) b.axes[index_of(axes[k])] = quartiles(std::move(columns[k]));
   return b;
 }
 
@@ -42,10 +33,25 @@ Quartiles quartiles(std::vector<double> values) {
   Quartiles q;
   q.count = values.size();
   if (values.empty()) return q;
-  std::sort(values.begin(), values.end());
-  q.q1 = quantile_sorted(values, 0.25);
-  q.median = quantile_sorted(values, 0.5);
-  q.q3 = quantile_sorted(values, 0.75);
+  // Linear time: each quantile needs two order statistics; nth_element
+  // leaves the ones it passed partitioned, so the ranges shrink.
+  const auto quantile = [&](double p, std::size_t from) {
+    const double h = p * static_cast<double>(values.size() - 1);
+    const auto lo = static_cast<std::size_t>(std::floor(h));
+    const auto first = values.begin() + static_cast<std::ptrdiff_t>(from);
+    std::nth_element(first, values.begin() + static_cast<std::ptrdiff_t>(lo), values.end());
+    const double a = values[lo];
+    double b = a;
+    if (lo + 1 < values.size()) b = *std::min_element(values.begin() + static_cast<std::ptrdiff_t>(lo + 1), values.end());
+    return std::pair{a + (h - static_cast<double>(lo)) * (b - a), lo};
+  };
+  const auto [q1, i1] = quantile(0.25, 0);
+  const auto [m, i2] = quantile(0.5, i1);
+  const auto [q3, i3] = quantile(0.75, i2);
+  (void)i3;
+  q.q1 = q1;
+  q.median = m;
+  q.q3 = q3;
   return q;
 }
 

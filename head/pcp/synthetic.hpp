@@ -30,7 +30,7 @@ struct SyntheticSpec {
   // 33 nodes, at least one when there are 3 nodes or more.
   std::size_t slow_nodes = static_cast<std::size_t>(-1);
   double slow_factor = 2.5;
-  std::uint32_t tile_width = 480, tile_height = 270;
+  std::uint32_t tile_width = 240, tile_height = 135;  // ~40 ms a frame: a wall of ~10 fps
 };
 
 // The number of slow nodes the spec plants (resolves the default).

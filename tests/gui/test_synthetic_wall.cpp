@@ -51,6 +51,7 @@ TEST_CASE("A synthetic wall of 12 nodes drives the wall link like real daemons",
   REQUIRE(pump_until([&] { return link.stats().full_frames >= 4; }, 30.0));
   for (const auto& n : link.nodes()) {
     CHECK(n.live);
+    INFO(n.id << ": " << n.last_error);
     CHECK(n.rejected == 0);
     CHECK(n.last_error.empty());
   }

@@ -92,7 +92,7 @@ TEST_CASE("a planted slow node is flagged and the normal ones are not", "[head.p
   std::normal_distribution<double> noise(0.0, 0.6);
   for (std::uint64_t f = 1; f <= 20; ++f) {
     for (int n = 0; n < 12; ++n) {
-      auto r = record("n" + std::to_string(n), f);
+      auto r = record(synthetic_node_id(static_cast<std::size_t>(n)), f);
       r.time_ms = 20.0 + n * 0.3 + noise(rng) + (n == 7 ? 18.0 : 0.0);  // n7: 1.9x
       if (n == 3 && f % 5 == 0) r.time_ms = 90.0;  // a node with a few hiccups is not slow
       m.add(r);
@@ -101,17 +101,17 @@ TEST_CASE("a planted slow node is flagged and the normal ones are not", "[head.p
   const OutlierReport r = find_outliers(m.history());
   CHECK(r.nodes == 12);
   REQUIRE(r.outliers.size() == 1);
-  CHECK(r.outliers[0].node == *m.node_index("n7"));
+  CHECK(r.outliers[0].node == *m.node_index(synthetic_node_id(7)));
   CHECK(r.outliers[0].slow);
   CHECK(r.outliers[0].ratio == Approx(38.0 / 21.6).epsilon(0.05));
   CHECK(r.outliers[0].score > 3.0);
-  CHECK(r.is_outlier(*m.node_index("n7")));
-  CHECK_FALSE(r.is_outlier(*m.node_index("n3")));
+  CHECK(r.is_outlier(*m.node_index(synthetic_node_id(7))));
+  CHECK_FALSE(r.is_outlier(*m.node_index(synthetic_node_id(3))));
   // The reference is the median of node medians, which the slow node barely moves.
   CHECK(r.wall_median == Approx(20.0 + 5.5 * 0.3).margin(0.5));
   // Both sides: a node far below is flagged as fast only when asked.
   for (std::uint64_t f = 1; f <= 20; ++f) {
-    auto rec = record("n0", f);
+    auto rec = record(synthetic_node_id(0), f);
     rec.time_ms = 4.0;
     m.add(rec);
   }
@@ -128,7 +128,7 @@ TEST_CASE("a uniform wall flags nothing and a tiny wall flags nothing", "[head.p
   PcpModel m;
   for (std::uint64_t f = 1; f <= 10; ++f)
     for (int n = 0; n < 8; ++n) {
-      auto r = record("n" + std::to_string(n), f);
+      auto r = record(synthetic_node_id(static_cast<std::size_t>(n)), f);
       r.time_ms = 10.0 + (n == 2 ? 0.5 : 0.0);  // 5 %: under the 10 % floor, MAD = 0
       m.add(r);
     }
