@@ -153,6 +153,16 @@ json body_json(const TileImage& m) {
           {"data", base64_encode(m.data)}};
 }
 json body_json(const ErrorReport& m) { return {{"node", m.node}, {"message", m.message}}; }
+json body_json(const Overlay& m) {
+  const PlotOverlay& o = m.overlay;
+  json texts = json::array();
+  for (const OverlayText& t : o.texts) {
+    texts.push_back({{"text", t.text}, {"at", t.at}, {"rgba", t.rgba}, {"scale", t.scale}});
+  }
+  return {{"head_session", m.head_session}, {"revision", m.revision}, {"visible", o.visible},
+          {"rect", {o.x, o.y, o.width, o.height}}, {"opacity", o.opacity}, {"background", o.background},
+          {"lines", base64_encode(encode_overlay_lines(o.lines))}, {"texts", std::move(texts)}};
+}
 
 // Each reader gets the "body" object reader (keys checked by the caller's
 // table) and the envelope's "v".
@@ -312,6 +322,67 @@ TileImage read_tile_image(JsonReader& b, int) {
   return m;
 }
 
+Rgba8 read_rgba8(JsonReader& r, const nlohmann::json& v, const std::string& at) {
+  Rgba8 c{};
+  if (!v.is_array() || v.size() != 4) {
+    r.fail(at, "must be [r, g, b, a], 4 integers 0..255");
+    return c;
+  }
+  for (std::size_t k = 0; k < 4; ++k) c[k] = static_cast<std::uint8_t>(r.uint_at(v[k], at + "[" + std::to_string(k) + "]", 0, 255));
+  return c;
+}
+
+Overlay read_overlay(JsonReader& b, int) {
+  Overlay m;
+  m.head_session = read_session(b);
+  m.revision = b.uint("revision", 1, kU64Max);
+  PlotOverlay& o = m.overlay;
+  o.visible = b.boolean("visible");
+  if (const json* rect = b.value("rect", json::value_t::array)) {
+    const std::string at = b.path("rect");
+    if (rect->size() != 4) {
+      b.fail(at, "must be [x, y, width, height] in wall pixels");
+    } else {
+      o.x = static_cast<std::int32_t>(b.integer_at((*rect)[0], at + "[0]", -(1 << 20), 1 << 20));
+      o.y = static_cast<std::int32_t>(b.integer_at((*rect)[1], at + "[1]", -(1 << 20), 1 << 20));
+      o.width = static_cast<std::uint32_t>(b.uint_at((*rect)[2], at + "[2]", 0, kMaxImageSide));
+      o.height = static_cast<std::uint32_t>(b.uint_at((*rect)[3], at + "[3]", 0, kMaxImageSide));
+    }
+  }
+  o.opacity = b.number("opacity", 0.0, 1.0);
+  if (const json* bg = b.value("background", json::value_t::array)) o.background = read_rgba8(b, *bg, b.path("background"));
+  const std::string lines_text = b.string("lines", 0, kMaxMessageBytes);
+  if (b.ok()) {
+    auto bytes = base64_decode(lines_text, b.path("lines"));
+    if (!bytes) {
+      b.fail("", bytes.error().message);
+    } else if (auto lines = decode_overlay_lines(*bytes, b.path("lines")); !lines) {
+      b.fail("", lines.error().message);
+    } else {
+      o.lines = std::move(*lines);
+    }
+  }
+  if (const json* texts = b.value("texts", json::value_t::array)) {
+    if (texts->size() > kMaxOverlayTexts) b.fail(b.path("texts"), "more than " + std::to_string(kMaxOverlayTexts) + " texts");
+    for (std::size_t i = 0; i < texts->size() && b.ok() && i < kMaxOverlayTexts; ++i) {
+      JsonReader t = b.nested((*texts)[i], b.path("texts") + "[" + std::to_string(i) + "]", {"text", "at", "rgba", "scale"});
+      OverlayText x;
+      x.text = t.string("text", 0, kMaxOverlayText);
+      if (const json* at = t.value("at", json::value_t::array)) {
+        if (at->size() != 2) t.fail(t.path("at"), "must be [x, y] in 1/65535 of the rectangle");
+        else for (std::size_t k = 0; k < 2; ++k) x.at[k] = static_cast<std::uint16_t>(t.uint_at((*at)[k], t.path("at"), 0, 65535));
+      }
+      if (const json* c = t.value("rgba", json::value_t::array)) x.rgba = read_rgba8(t, *c, t.path("rgba"));
+      x.scale = static_cast<std::uint8_t>(t.uint("scale", 1, 8));
+      o.texts.push_back(std::move(x));
+    }
+  }
+  if (b.ok()) {
+    if (Status s = validate_overlay(o, "overlay"); !s) b.fail("", s.error().message);
+  }
+  return m;
+}
+
 ErrorReport read_error(JsonReader& b, int) {
   ErrorReport m;
   m.node = read_node(b);
@@ -333,6 +404,8 @@ constexpr std::string_view kFrameDoneKeys[] = {"node", "head_session", "frame_id
 constexpr std::string_view kFrameFailedKeys[] = {"node", "head_session", "frame_id", "state_seq", "message"};
 constexpr std::string_view kTileImageKeys[] = {"node", "head_session", "frame_id", "kind", "width", "height", "encoding", "data"};
 constexpr std::string_view kErrorKeys[] = {"node", "message"};
+constexpr std::string_view kOverlayKeys[] = {"head_session", "revision", "visible", "rect", "opacity",
+                                             "background", "lines", "texts"};
 
 struct TypeInfo {
   std::string_view type;
@@ -359,6 +432,7 @@ const std::array<TypeInfo, std::variant_size_v<AnyMessage>>& types() {
       {FrameFailed::kType, false, true, kFrameFailedKeys, read_any<FrameFailed, read_frame_failed>},
       {TileImage::kType, false, true, kTileImageKeys, read_any<TileImage, read_tile_image>},
       {ErrorReport::kType, true, true, kErrorKeys, read_any<ErrorReport, read_error>},
+      {Overlay::kType, true, false, kOverlayKeys, read_any<Overlay, read_overlay>},
   }};
   return table;
 }

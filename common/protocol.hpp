@@ -14,6 +14,7 @@
 
 #include "common/camera.hpp"
 #include "common/metric_record.hpp"
+#include "common/plot_overlay.hpp"
 #include "common/render_params.hpp"
 #include "common/transfer_function.hpp"
 
@@ -71,6 +72,16 @@ struct Command {
   static constexpr std::string_view kType = "command";
   std::string head_session;
   CommandKind command = CommandKind::Clear;
+};
+
+// The plot drawn over the tiles of the nodes it is sent to (on their own
+// topics): the whole overlay each time it changes; `revision` increases with
+// every change of this head session, so a late or repeated one is dropped.
+struct Overlay {
+  static constexpr std::string_view kType = "overlay";
+  std::string head_session;
+  std::uint64_t revision = 0;
+  PlotOverlay overlay;
 };
 
 struct Welcome {
@@ -153,7 +164,7 @@ struct ErrorReport {
 };
 
 using AnyMessage = std::variant<State, Frame, Command, Welcome, Hello, Heartbeat, Record, FrameDone,
-                                FrameFailed, TileImage, ErrorReport>;
+                                FrameFailed, TileImage, ErrorReport, Overlay>;
 
 // The envelope: {"v": version, "type": ..., "seq": ..., "body": {...}}.
 struct Message {

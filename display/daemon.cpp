@@ -16,6 +16,7 @@
 #include "common/volume_io.hpp"
 #include "display/frame_record.hpp"
 #include "common/gpu/presenter.hpp"
+#include "common/overlay_raster.hpp"
 
 namespace voltune {
 
@@ -195,6 +196,11 @@ bool DisplayDaemon::handle_event(const std::string& topic, const std::string& by
             case protocol::CommandKind::Clear: references_ = ReferenceCache(options_.reference_cache); break;
             case protocol::CommandKind::CaptureReference: capture_reference(); break;
           }
+        } else if constexpr (std::is_same_v<T, protocol::Overlay>) {
+          if (!of_my_session(m.head_session, T::kType)) return true;
+          // Only on this node's own topic: "all" would put one plot on every tile.
+          if (topic != node_id_) return true;
+          if (!overlay_ || m.revision > overlay_->revision) overlay_ = m;
         } else if constexpr (std::is_same_v<T, protocol::ErrorReport>) {
           // Logged, not obeyed: a version mismatch shows up in our own parser
           // (the head's events carry its version), and anyone can send bytes.
@@ -224,6 +230,7 @@ void DisplayDaemon::join_session(const std::string& head_session) {
   // state_seq from 1 again), its frame counter and a frame waiting for its
   // state. The loaded volume stays as a cache, checked again on the next state.
   state_.reset();
+  overlay_.reset();
   pending_frame_.reset();
   last_frame_id_ = 0;
   foreign_sessions_.clear();
@@ -337,6 +344,16 @@ void DisplayDaemon::render_frame(const protocol::Frame& frame) {
     fail_frame(frame, result.error().message);
     return;
   }
+  // The plot goes over what is shown (after edge blending) and over the tile
+  // sent back, never into the image the quality metrics compare.
+  const auto overlay_start = Clock::now();
+  const bool overlay_shown = overlay_ && overlay_->overlay.visible;
+  if (overlay_shown) {
+    caster_->edit_shown_image([&](std::uint8_t* rgba, std::uint32_t w, std::uint32_t h) {
+      composite_overlay(overlay_->overlay, view_.tile.x, view_.tile.y, rgba, w, h);
+    });
+  }
+  const double overlay_ms = std::chrono::duration<double, std::milli>(Clock::now() - overlay_start).count();
   const auto present_start = Clock::now();
   if (presenter_ != nullptr) {
     presenter_->present(caster_->output_buffer(), caster_->shown_image_offset(), view_.tile.width,
@@ -345,14 +362,14 @@ void DisplayDaemon::render_frame(const protocol::Frame& frame) {
   const double present_ms = std::chrono::duration<double, std::milli>(Clock::now() - present_start).count();
   last_frame_id_ = frame.frame_id;
   send(protocol::FrameDone{node_id_, head_session_, frame.frame_id, state_->state_seq,
-                           result->timings.frame_ms + present_ms});
+                           result->timings.frame_ms + present_ms + overlay_ms});
 
   // After frame_done: the lock need not wait for quality metrics or images.
   const RecordContext context{node_id_, frame.frame_id, state_->volume, state_->transfer_function.name,
                               state_->camera, view_, state_->params};
   MetricRecord record = make_record(*result, gpu_.device.info(), context);
-  record.breakdown.present_ms = present_ms;
-  record.frame_ms += present_ms;
+  record.breakdown.present_ms = present_ms + overlay_ms;  // drawing the plot counts as presenting
+  record.frame_ms += present_ms + overlay_ms;
   const std::string key = reference_key();
   if (auto ref = references_.find(key, view_)) {
     const auto q_start = Clock::now();
@@ -366,6 +383,10 @@ void DisplayDaemon::render_frame(const protocol::Frame& frame) {
   send(protocol::Record{node_id_, head_session_, frame.frame_id, record});
 
   if (frame.want_image != protocol::ImageRequest::None) {
+    if (overlay_shown) {  // the tile as the node shows it (the edge blending stays the head's)
+      composite_overlay(overlay_->overlay, view_.tile.x, view_.tile.y, result->image.pixels.data(),
+                        result->image.width, result->image.height);
+    }
     protocol::TileImage image;
     image.node = node_id_;
     image.head_session = head_session_;

@@ -73,6 +73,7 @@ class DisplayDaemon {
   std::uint64_t send_seq_ = 0;
 
   std::optional<protocol::State> state_;  // of head_session_ only
+  std::optional<protocol::Overlay> overlay_;  // the plot over this tile, of head_session_ only
   std::string loaded_volume_;
   std::optional<std::pair<std::int64_t, std::uintmax_t>> loaded_stamp_;  // a file volume's mtime and size
   std::string volume_error_;  // why the state's volume could not be loaded

@@ -95,6 +95,15 @@ class RayCaster {
   // frame had blend ramps, else the same as FrameResult::image. Read from the
   // output buffer on demand (previews, wall captures).
   ImageRGBA8 read_shown_image() const;
+  // Lets the host draw over the shown image of the last frame in place (the
+  // plot overlay) before it is presented: rgba, width, height.
+  template <class Edit>
+  void edit_shown_image(const Edit& edit) {
+    if (last_width_ == 0 || last_height_ == 0) return;
+    output_.invalidate();
+    edit(output_.mapped_as<std::uint8_t>() + shown_offset_, last_width_, last_height_);
+    output_.flush();
+  }
   // Where that image lies on the GPU (for presenting without a host copy).
   VkBuffer output_buffer() const { return output_.get(); }
   VkDeviceSize shown_image_offset() const { return shown_offset_; }

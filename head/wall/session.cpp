@@ -144,6 +144,26 @@ void WallSession::welcome(NodeState& node) {
   node.last_welcome = Clock::now();
   publish(node.id, protocol::Welcome{node.id, session_id_});
   if (state_->state_seq > 0) publish(node.id, *state_);
+  if (auto o = overlays_.find(node.id); o != overlays_.end()) publish(node.id, o->second);
+}
+
+Status WallSession::set_overlay(const std::vector<std::string>& nodes, const PlotOverlay& overlay) {
+  for (const std::string& id : nodes) {
+    if (std::none_of(wall_.nodes.begin(), wall_.nodes.end(), [&](const NodeConfig& n) { return n.id == id; })) {
+      return make_error("plot_on: no node '" + id + "' in the wall");
+    }
+  }
+  if (auto s = validate_overlay(overlay, "plot overlay"); !s) return s;
+  ++overlay_revision_;
+  for (const NodeConfig& n : wall_.nodes) {
+    const bool on = std::find(nodes.begin(), nodes.end(), n.id) != nodes.end();
+    if (!on && !overlays_.contains(n.id)) continue;  // never shown there: nothing to take back
+    protocol::Overlay m{session_id_, overlay_revision_, on ? overlay : PlotOverlay{}};
+    publish(n.id, m);
+    if (on) overlays_[n.id] = std::move(m);
+    else overlays_.erase(n.id);
+  }
+  return ok_status();
 }
 
 void WallSession::command(protocol::CommandKind command, const std::string& topic) {

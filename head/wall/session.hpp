@@ -111,6 +111,11 @@ class WallSession {
   FrameOutcome run_frame(protocol::ImageRequest want_image = protocol::ImageRequest::None,
                          std::uint32_t preview_width = 256);
   void command(protocol::CommandKind command, const std::string& topic = "all");
+  // The plot over the tiles of `nodes` (ids; others get it hidden if they
+  // showed it), sent on each node's own topic and again when a node is
+  // welcomed back. Unknown ids are an error naming them; nothing is sent then.
+  Status set_overlay(const std::vector<std::string>& nodes, const PlotOverlay& overlay);
+  std::uint64_t overlay_revision() const { return overlay_revision_; }
   // Keeps receiving for `duration` (records that follow frame_done, images).
   void pump(std::chrono::milliseconds duration);
   // Receives until every record of a frame up to `up_to_frame` that a node
@@ -189,6 +194,8 @@ class WallSession {
   zmq::socket_t events_;
   zmq::socket_t records_;
   bool trace_ = false;  // VOLTUNE_TRACE: log every message published
+  std::uint64_t overlay_revision_ = 0;
+  std::map<std::string, protocol::Overlay> overlays_;  // what each node was last sent
   std::map<std::string, std::uint64_t> topic_seq_;
   std::vector<NodeState> nodes_;
   protocol::NodeStatus unattributed_;  // rejected messages with no readable node
