@@ -1,5 +1,7 @@
 #include "head/gui/gui_app.hpp"
 
+#include "head/pcp/overlay_geometry.hpp"
+
 #include <signal.h>
 #include <sys/resource.h>
 
@@ -141,6 +143,7 @@ class GuiApp {
   void apply_tf_script(const GuiAction& a);
   Status export_tf(const std::string& path, bool paraview);
   void send_tf();
+  void send_wall_plot();  // the plot on the wall's --plot-on nodes, when it changed
   void side_panel(const ScreenRect& area_rect, float width);
   void plot_window(const ScreenRect& area, const ScreenRect& preview);
   void go_back(const pcp::SelectedFrame& frame);
@@ -197,6 +200,8 @@ class GuiApp {
   enum class DragMode { None, Orbit, Pan } drag_ = DragMode::None;
   ScreenRect plot_rect_, plot_window_rect_;
   bool plot_visible_ = false;
+  std::uint64_t wall_plot_frame_ = 0;  // the plot frame last sent to the wall's nodes
+  std::optional<bool> wall_plot_shown_;  // and whether it was shown
   std::optional<std::string> pending_plot_export_;
   std::optional<std::string> pending_window_export_;  // F12: the whole window
   std::optional<Clock::time_point> preview_dirty_since_;
@@ -812,6 +817,7 @@ std::optional<int> GuiApp::frame(Window& window, GuiRenderer& renderer) {
   }
   side_panel(layout.area, layout.side);
   send_tf();
+  send_wall_plot();
   if (const std::uint64_t f = link_->plot_frame(); tf_latency_.wants(f)) {
     tf_latency_.frame_records(f, link_->records_of_frame(f), wall_.nodes.size(), Clock::now());
   }
@@ -841,6 +847,20 @@ std::optional<int> GuiApp::frame(Window& window, GuiRenderer& renderer) {
     if (left > 0.5) std::this_thread::sleep_for(std::chrono::microseconds(static_cast<long>(left * 1000.0)));
   }
   return std::nullopt;
+}
+
+void GuiApp::send_wall_plot() {
+  if (o_.plot_on.empty()) return;
+  // Hide and show follow the head's plot window (H); new records each wall frame.
+  const bool shown = view_.show_plot;
+  const std::uint64_t frame = link_->plot_frame();
+  if (wall_plot_shown_ == shown && (frame == wall_plot_frame_ || !shown)) return;
+  auto place = wall_plot_placement(o_.plot_rect, o_.plot_opacity, wall_);  // checked at start
+  if (!place) return;
+  place->visible = shown;
+  link_->set_overlay(o_.plot_on, pcp::make_plot_overlay(model_, *place));
+  wall_plot_frame_ = frame;
+  wall_plot_shown_ = shown;
 }
 
 int GuiApp::run(Window& window, GuiRenderer& renderer, const protocol::State& initial) {

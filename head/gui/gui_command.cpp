@@ -3,6 +3,7 @@
 #include <signal.h>
 #include <sys/resource.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -97,6 +98,10 @@ CLI::App* add_gui_command(CLI::App& app, GuiOptions& o) {
   cmd->add_option("--synthetic-rows", o.synthetic_rows,
                   "First fill the plot with R rows of an earlier synthetic session (density benchmark)")
       ->check(CLI::Range(std::size_t{1}, std::size_t{2'000'000}));
+  cmd->add_option("--plot-on", o.plot_on, "Node ids that draw the plot over their tiles on the wall")->delimiter(',');
+  cmd->add_option("--plot-rect", o.plot_rect,
+                  "The plot on the wall: X,Y,W,H in wall pixels (default the paper's 1760x1000 scaled to the wall, at the left)");
+  cmd->add_option("--plot-opacity", o.plot_opacity, "The plot on the wall: opacity 0..1")->check(CLI::Range(0.0, 1.0));
   cmd->add_option("--density", o.density, "Plot density mode: auto, on or off")
       ->capture_default_str()->check(CLI::IsMember({"auto", "on", "off"}));
   cmd->add_option("--density-above", o.density_above, "Auto density above this many lines")
@@ -110,6 +115,23 @@ pcp::SyntheticSpec synthetic_spec(const GuiOptions& o) {
   spec.seed = o.synthetic_seed;
   if (o.synthetic_slow) spec.slow_nodes = *o.synthetic_slow;
   return spec;
+}
+
+Result<pcp::OverlayPlacement> wall_plot_placement(const std::string& rect, double opacity, const WallConfig& wall) {
+  pcp::OverlayPlacement p = pcp::default_placement(wall.wall_width, wall.wall_height);
+  p.opacity = opacity;
+  if (rect.empty()) return p;
+  long long x = 0, y = 0, w = 0, h = 0;
+  char tail = 0;
+  if (std::sscanf(rect.c_str(), "%lld,%lld,%lld,%lld%c", &x, &y, &w, &h, &tail) != 4 || w < 1 || h < 1 ||
+      w > 65536 || h > 65536 || x < -(1 << 20) || y < -(1 << 20) || x > (1 << 20) || y > (1 << 20)) {
+    return make_error("--plot-rect: expected X,Y,W,H in wall pixels (W and H 1..65536), not '" + rect + "'");
+  }
+  p.x = static_cast<std::int32_t>(x);
+  p.y = static_cast<std::int32_t>(y);
+  p.width = static_cast<std::uint32_t>(w);
+  p.height = static_cast<std::uint32_t>(h);
+  return p;
 }
 
 int run_gui_command(const GuiOptions& o) {
@@ -142,6 +164,16 @@ int run_gui_command(const GuiOptions& o) {
   }
   if (auto s = check_transport_security(*wall, o.insecure, wall_path); !s) {
     std::cerr << "voltune-head gui: " << s.error().message << "\n";
+    return 2;
+  }
+  for (const std::string& id : o.plot_on) {
+    if (std::none_of(wall->nodes.begin(), wall->nodes.end(), [&](const NodeConfig& n) { return n.id == id; })) {
+      std::cerr << "voltune-head gui: --plot-on: no node '" << id << "' in the wall\n";
+      return 2;
+    }
+  }
+  if (auto place = wall_plot_placement(o.plot_rect, o.plot_opacity, *wall); !place) {
+    std::cerr << "voltune-head gui: " << place.error().message << "\n";
     return 2;
   }
   auto size = parse_size(o.size);

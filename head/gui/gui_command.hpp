@@ -6,10 +6,13 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
 #include "common/param_flags.hpp"
+#include "common/wall_config.hpp"
+#include "head/pcp/overlay_geometry.hpp"
 #include "head/pcp/synthetic.hpp"
 
 namespace voltune::gui {
@@ -45,6 +48,9 @@ struct GuiOptions {
   std::uint64_t synthetic_seed = 1;
   std::optional<std::size_t> synthetic_slow;
   std::size_t synthetic_rows = 0;
+  std::vector<std::string> plot_on;  // node ids that draw the plot over their tiles (issue 16)
+  std::string plot_rect;             // X,Y,W,H in wall pixels; default the paper's 1760x1000 scaled, at the left
+  double plot_opacity = 0.85;
   std::string density = "auto";    // the plot's density mode: auto | on | off
   std::size_t density_above = 1000;  // auto: density above this many lines
 };
@@ -52,6 +58,8 @@ struct GuiOptions {
 CLI::App* add_gui_command(CLI::App& app, GuiOptions& options);
 // The synthetic wall the options ask for.
 pcp::SyntheticSpec synthetic_spec(const GuiOptions& options);
+// --plot-rect / --plot-opacity on this wall (the default rectangle when empty).
+Result<pcp::OverlayPlacement> wall_plot_placement(const std::string& rect, double opacity, const WallConfig& wall);
 int run_gui_command(const GuiOptions& options);
 
 // Whether a window can be opened here (DISPLAY or WAYLAND_DISPLAY is set).

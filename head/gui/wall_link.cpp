@@ -188,6 +188,7 @@ void WallLink::run() {
     }
     if (!session_->frame_pending() && session_->live_nodes() > 0 && !paused) {
       std::optional<protocol::State> state;
+      std::optional<std::pair<std::vector<std::string>, PlotOverlay>> overlay;
       bool capture = false;
       {
         std::lock_guard lock(mutex_);
@@ -199,8 +200,12 @@ void WallLink::run() {
           dirty_ = false;
         }
         capture = std::exchange(capture_pending_, false);
+        overlay = std::exchange(overlay_pending_, std::nullopt);
       }
       if (state) session_->set_state(*state);
+      if (overlay) {
+        if (auto s = session_->set_overlay(overlay->first, overlay->second); !s) on_log("head", s.error().message);
+      }
       if (capture) session_->command(protocol::CommandKind::CaptureReference);
       const std::uint64_t id = session_->request_frame(protocol::ImageRequest::Preview, width);
       std::lock_guard lock(mutex_);
@@ -348,6 +353,11 @@ void WallLink::set_transfer_function(const TransferFunction& tf) {
   wanted_shared_.transfer_function = tf;
   dirty_ = true;
   ++pending_events_;
+}
+
+void WallLink::set_overlay(std::vector<std::string> nodes, PlotOverlay overlay) {
+  std::lock_guard lock(mutex_);
+  overlay_pending_.emplace(std::move(nodes), std::move(overlay));
 }
 
 void WallLink::capture_reference() {

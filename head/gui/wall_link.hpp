@@ -24,6 +24,7 @@
 
 #include "common/image.hpp"
 #include "common/metric_record.hpp"
+#include "common/plot_overlay.hpp"
 #include "common/protocol.hpp"
 #include "common/result.hpp"
 #include "common/wall_config.hpp"
@@ -97,6 +98,9 @@ class WallLink {
   const protocol::State& wanted() const { return wanted_; }
   bool change_pending() const;  // a change not yet broadcast
   void capture_reference();     // sent with the next frame
+  // The plot on the wall's `nodes` (WallSession::set_overlay), sent before
+  // the next frame request; a newer call replaces one not yet sent.
+  void set_overlay(std::vector<std::string> nodes, PlotOverlay overlay);
   void clear_measurements();    // command clear: the nodes drop their references
   void set_paused(bool paused);
   void quit_nodes();
@@ -145,6 +149,7 @@ class WallLink {
   bool dirty_ = false;
   unsigned pending_events_ = 0;
   bool capture_pending_ = false, clear_pending_ = false, quit_pending_ = false;
+  std::optional<std::pair<std::vector<std::string>, PlotOverlay>> overlay_pending_;
   bool paused_ = false, stop_ = false;
   std::uint32_t preview_width_ = 256;
   PreviewCanvas canvas_;
