@@ -314,7 +314,9 @@ Status check_wire_ranges(const MetricRecord& r) {
   c.number("breakdown.present_ms", b.present_ms, 0.0, kMaxMs);
   c.number("util", r.util, 0.0, 100.0);
   const std::uint64_t grid = std::uint64_t{r.lowres.width} * r.lowres.height;
-  const std::uint64_t tile = std::uint64_t{r.view.tile.width + 2} * (r.view.tile.height + 2);
+  // low_res_grid keeps one sample of margin before and two after the tile's
+  // samples: at imageFactor 1 an interior tile's grid is (w + 3) x (h + 3).
+  const std::uint64_t tile = std::uint64_t{r.view.tile.width + 3} * (r.view.tile.height + 3);
   c.require(grid <= tile, "lowres.size: more samples than the tile has pixels");
   c.at_most("rays", r.rays, grid, "the samples of the low-resolution grid");
   c.at_most("samples", r.samples, kMaxCount, "2^53");

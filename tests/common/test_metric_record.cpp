@@ -243,6 +243,25 @@ TEST_CASE("predicted_ms: absent in older records reads as null, and is checked o
   CHECK(s.error().message.find("predicted_ms") != std::string::npos);
 }
 
+TEST_CASE("Records of interior tiles of a grid wall pass the wire ranges at every image factor", "[common.record]") {
+  // A 3 x 3 wall of 240 x 200 tiles: the middle one has neighbours on all
+  // four sides, so its low-resolution grid keeps every margin sample.
+  for (const double f : {1.0, 1.5, 2.0, 4.0}) {
+    MetricRecord r;
+    r.frame_id = 1;
+    r.view = {720, 600, {240, 200, 240, 200}};
+    r.lowres = low_res_grid(r.view, f);
+    INFO("imageFactor " << f << ": grid " << r.lowres.width << "x" << r.lowres.height);
+    CHECK(check_wire_ranges(r).ok());
+  }
+  MetricRecord too_many;
+  too_many.frame_id = 1;
+  too_many.view = {720, 600, {240, 200, 240, 200}};
+  too_many.lowres = low_res_grid(too_many.view, 1.0);
+  too_many.lowres.width += 4;
+  CHECK_FALSE(check_wire_ranges(too_many).ok());
+}
+
 TEST_CASE("64-bit counters round-trip exactly", "[common.record]") {
   MetricRecord r;
   r.samples = kMaxU64;
