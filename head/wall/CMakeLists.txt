@@ -5,4 +5,4 @@ add_library(voltune_head_wall STATIC session.cpp session_script.cpp run_command.
   demo.cpp lock_bench.cpp keygen_command.cpp)
 target_include_directories(voltune_head_wall PUBLIC "${PROJECT_SOURCE_DIR}")
 target_compile_definitions(voltune_head_wall PRIVATE VOLTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_link_libraries(voltune_head_wall PUBLIC voltune_common voltune_net cppzmq CLI11::CLI11 PRIVATE voltune_warnings)
+target_link_libraries(voltune_head_wall PUBLIC voltune_common voltune_net voltune_head_pcp cppzmq CLI11::CLI11 PRIVATE voltune_warnings)

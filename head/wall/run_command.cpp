@@ -1,5 +1,6 @@
 #include "head/wall/run_command.hpp"
 
+#include <algorithm>
 #include <csignal>
 #include <cmath>
 #include <cstdio>
@@ -16,6 +17,7 @@
 #include "common/record_store.hpp"
 #include "common/statistics.hpp"
 #include "common/volume_io.hpp"
+#include "head/pcp/overlay_geometry.hpp"
 #include "head/wall/local_wall.hpp"
 #include "head/wall/image.hpp"
 #include "head/wall/run_control.hpp"
@@ -252,7 +254,52 @@ class BatchRun {
     if (!writer) return fail(writer.error().message, 2);
     writer_ = std::make_unique<RecordWriter>(std::move(writer).value());
     for (const auto& step : script_.steps) total_frames_ += step.frames;
+    if (auto s = prepare_plot(); !s) return fail(s.error().message, 2);
     return std::nullopt;
+  }
+
+  // plot_on / plot_rect: the ids must be the wall's; the plot's model shows
+  // the nodes in the wall's order, as the GUI does.
+  Status prepare_plot() {
+    const auto check = [&](const std::vector<std::string>& ids, const std::string& at) -> Status {
+      for (const std::string& id : ids) {
+        if (std::none_of(wall_.nodes.begin(), wall_.nodes.end(), [&](const NodeConfig& n) { return n.id == id; })) {
+          return make_error(at + ": no node '" + id + "' in the wall");
+        }
+      }
+      return ok_status();
+    };
+    if (auto s = check(script_.plot_on, "plot_on"); !s) return s;
+    for (std::size_t i = 0; i < script_.steps.size(); ++i) {
+      if (!script_.steps[i].plot_on) continue;
+      if (auto s = check(*script_.steps[i].plot_on, "steps[" + std::to_string(i) + "].plot_on"); !s) return s;
+    }
+    plot_place_ = pcp::default_placement(wall_.wall_width, wall_.wall_height);
+    if (script_.plot_rect) {
+      plot_place_.x = script_.plot_rect->x;
+      plot_place_.y = script_.plot_rect->y;
+      plot_place_.width = script_.plot_rect->width;
+      plot_place_.height = script_.plot_rect->height;
+    }
+    plot_place_.opacity = script_.plot_opacity;
+    std::vector<std::string> ids;
+    for (const NodeConfig& n : wall_.nodes) ids.push_back(n.id);
+    plot_.set_nodes(ids);
+    plot_on_ = script_.plot_on;
+    return ok_status();
+  }
+
+  // The plot on the wall's plot_on nodes before a frame, when records came
+  // in or the list changed since the last one sent.
+  void send_plot() {
+    if (!plot_dirty_ || (plot_on_.empty() && !plot_shown_)) return;
+    pcp::OverlayPlacement place = plot_place_;
+    place.visible = !plot_on_.empty();
+    if (auto s = session_->set_overlay(plot_on_, pcp::make_plot_overlay(plot_, place)); !s) {
+      events_.push_back(s.error().message);
+    }
+    plot_shown_ = !plot_on_.empty();
+    plot_dirty_ = false;
   }
 
   std::optional<int> open_session() {
@@ -271,6 +318,10 @@ class BatchRun {
       if (!writer_->append(r)) ++write_failures_;
       if (current_ != nullptr) current_->records.push_back(r);
       if (control_) control_->observe(r);
+      if (!plot_on_.empty() || plot_shown_) {
+        plot_.add(r);
+        plot_dirty_ = true;
+      }
     };
     sinks.tile_image = [this](const protocol::TileImage& image) {
       if (image.kind == protocol::ImageKind::Full && image.frame_id == image_frame_) {
@@ -322,6 +373,10 @@ class BatchRun {
       }
       params = *p;
       if (control_) control_->begin_step(i, step);
+      if (step.plot_on) {
+        plot_on_ = *step.plot_on;
+        plot_dirty_ = true;
+      }
       if (step.camera_given) path = step.camera_path;
       if (step.transfer_function) {
         protocol::State next = session_->state();
@@ -354,6 +409,7 @@ class BatchRun {
     const std::uint32_t preview = script_.preview_width;
     const auto want = last ? protocol::ImageRequest::Full
                            : preview > 0 ? protocol::ImageRequest::Preview : protocol::ImageRequest::None;
+    send_plot();
     const auto out = run_frame_unless_stopped(*session_, want, preview > 0 ? preview : 256);
     if (!out) return false;
     ++current_->frames_rendered;
@@ -484,6 +540,11 @@ class BatchRun {
   std::unique_ptr<LocalWall> local_;
   std::unique_ptr<WallSession> session_;
   std::unique_ptr<RunControl> control_;  // with a budget_ms: the live controller
+  // The plot on the wall (plot_on): its model, where it goes, to whom.
+  pcp::PcpModel plot_;
+  pcp::OverlayPlacement plot_place_;
+  std::vector<std::string> plot_on_;
+  bool plot_dirty_ = true, plot_shown_ = false;
   WallImage assembled_;
   std::uint64_t image_frame_ = 0;  // the frame whose full tiles make wall.png
   std::vector<StepStats> steps_;

@@ -107,6 +107,56 @@ Status check_budget_ms(double value, const std::string& what) {
   return ok_status();
 }
 
+namespace {
+
+// plot_on: node ids (checked against the wall by `run`, which knows it).
+Result<std::vector<std::string>> read_plot_on(const nlohmann::json& j, const std::string& what) {
+  if (!j.is_array() || j.size() > 4096) return make_error(what + ": must be an array of node ids");
+  std::vector<std::string> ids;
+  for (std::size_t i = 0; i < j.size(); ++i) {
+    if (!j[i].is_string() || j[i].get_ref<const std::string&>().empty()) {
+      return make_error(what + "[" + std::to_string(i) + "]: must be a node id");
+    }
+    ids.push_back(j[i].get<std::string>());
+  }
+  return ids;
+}
+
+Result<PlotRectSpec> read_plot_rect(const nlohmann::json& j, const std::string& what) {
+  const auto whole = [](const nlohmann::json& v, double lo, double hi) {
+    return v.is_number_integer() && v.get<double>() >= lo && v.get<double>() <= hi;
+  };
+  if (!j.is_array() || j.size() != 4 || !whole(j[0], -(1 << 20), 1 << 20) || !whole(j[1], -(1 << 20), 1 << 20) ||
+      !whole(j[2], 1, 65536) || !whole(j[3], 1, 65536)) {
+    return make_error(what + ": must be [x, y, width, height] in wall pixels (width and height 1..65536)");
+  }
+  return PlotRectSpec{j[0].get<std::int32_t>(), j[1].get<std::int32_t>(), j[2].get<std::uint32_t>(),
+                      j[3].get<std::uint32_t>()};
+}
+
+Status read_plot(const nlohmann::json& j, SessionScript& script, const std::string& what) {
+  if (j.contains("plot_on")) {
+    auto ids = read_plot_on(j["plot_on"], what + ".plot_on");
+    if (!ids) return ids.error();
+    script.plot_on = *ids;
+  }
+  if (j.contains("plot_rect")) {
+    auto r = read_plot_rect(j["plot_rect"], what + ".plot_rect");
+    if (!r) return r.error();
+    script.plot_rect = *r;
+  }
+  if (j.contains("plot_opacity")) {
+    const auto& o = j["plot_opacity"];
+    if (!o.is_number() || !(o.get<double>() >= 0.0 && o.get<double>() <= 1.0)) {
+      return make_error(what + ".plot_opacity: must be a number in [0, 1]");
+    }
+    script.plot_opacity = o.get<double>();
+  }
+  return ok_status();
+}
+
+}  // namespace
+
 Status check_controller_name(const std::string& name, const std::string& what) {
   if (parse_controller_kind(name)) return ok_status();
   return make_error(what + ": '" + name + "' is not a controller (voltune, vtk, dfr)");
@@ -116,7 +166,7 @@ Result<SessionScript> session_script_from_json(const nlohmann::json& j, const st
   if (!j.is_object()) return make_error(what + ": a session script is a JSON object");
   if (auto s = check_keys(j, {"volume", "transfer_function", "camera", "params", "reference_params",
                                "preview_width", "wall_image", "steps", "description", "budget_ms", "controller",
-                               "controller_toggles"}, what); !s) {
+                               "controller_toggles", "plot_on", "plot_rect", "plot_opacity"}, what); !s) {
     return s.error();
   }
   if (j.contains("description") && !j["description"].is_string()) {
@@ -167,6 +217,7 @@ Result<SessionScript> session_script_from_json(const nlohmann::json& j, const st
     script.budget_ms = *b;
   }
   if (auto c = read_controller(j, script, what); !c) return c.error();
+  if (auto p = read_plot(j, script, what); !p) return p.error();
   if (!j.contains("steps") || !j["steps"].is_array() || j["steps"].empty()) {
     return make_error(what + ".steps: required, a non-empty array");
   }
@@ -175,7 +226,7 @@ Result<SessionScript> session_script_from_json(const nlohmann::json& j, const st
     const std::string at = what + ".steps[" + std::to_string(i) + "]";
     if (!s.is_object()) return make_error(at + ": must be an object");
     if (auto k = check_keys(s, {"name", "camera", "camera_path", "params", "transfer_function", "capture_reference",
-                                "frames", "budget_ms"}, at);
+                                "frames", "budget_ms", "plot_on"}, at);
         !k) {
       return k.error();
     }
@@ -226,6 +277,11 @@ Result<SessionScript> session_script_from_json(const nlohmann::json& j, const st
       auto b = read_budget(s["budget_ms"], at + ".budget_ms");
       if (!b) return b.error();
       step.budget_ms = *b;
+    }
+    if (s.contains("plot_on")) {
+      auto ids = read_plot_on(s["plot_on"], at + ".plot_on");
+      if (!ids) return ids.error();
+      step.plot_on = *ids;
     }
     if (s.contains("frames")) {
       if (!s["frames"].is_number_unsigned() || s["frames"].get<std::uint64_t>() == 0 ||

@@ -44,7 +44,15 @@ struct SessionStep {
   bool capture_reference = false;      // of the step's first frame
   bool reference_every_frame = false;  // capture_reference: "every_frame"
   std::optional<double> budget_ms;     // from this step on
+  std::optional<std::vector<std::string>> plot_on;  // from this step on ([]: the plot off the wall)
   std::uint32_t frames = 1;
+};
+
+// Where the plot goes on the wall (issue 16): x, y, width, height in wall
+// pixels; none: the paper's 1760x1000 scaled to the wall, at the left.
+struct PlotRectSpec {
+  std::int32_t x = 0, y = 0;
+  std::uint32_t width = 0, height = 0;
 };
 
 struct SessionScript {
@@ -58,6 +66,9 @@ struct SessionScript {
   std::optional<double> budget_ms;     // the frame budget from the first step on (none: no controller)
   std::string controller = "voltune";  // one of kControllerNames (common/budget_controller.hpp)
   std::vector<std::string> controller_toggles;
+  std::vector<std::string> plot_on;        // node ids that draw the plot from the first step on
+  std::optional<PlotRectSpec> plot_rect;
+  double plot_opacity = 0.85;
   std::vector<SessionStep> steps;
 
   // Whether any step runs under a budget.

@@ -12,6 +12,8 @@
 #      unless --insecure
 #   f) serve on a bind address this host lacks: exit 2 at once; SIGTERM on a
 #      waiting daemon: exit 0 within 2 s, "stopped by signal"
+#   g) plot_on / plot_rect: the assembled wall.png shows the plot inside the
+#      rectangle on the listed node's tile only; an unknown node is exit 2
 # Usage: run_cli_test.sh VOLTUNE_HEAD VOLTUNE_DISPLAY
 set -uo pipefail
 head_bin=$1
@@ -148,6 +150,33 @@ python3 -c "import sys; sys.exit(0 if $took < 2.0 else 1)" || fail "f: SIGTERM t
 grep -q "stopped by signal" "$tmp/f.log" || fail "f: no 'stopped by signal'"
 grep -q "Interrupted system call" "$tmp/f.log" && fail "f: 'Interrupted system call'"
 echo "   (serve stopped $took s after SIGTERM)"
+
+echo "== g: the plot on the wall in run's wall.png"
+cat >"$tmp/plot.json" <<EOF
+{"volume": "sphere:16", "transfer_function": "grey", "camera": "orbit:20,10",
+ "plot_on": ["a"], "plot_rect": [4, 6, 44, 30], "plot_opacity": 1.0,
+ "steps": [{"name": "s", "frames": 3}]}
+EOF
+"$head_bin" run --wall "$wall" --script "$tmp/short.json" --out "$tmp/g0" --local >"$tmp/g0.log" 2>&1 \
+  || { cat "$tmp/g0.log"; fail "g: the run without the plot: exit $?"; }
+"$head_bin" run --wall "$wall" --script "$tmp/plot.json" --out "$tmp/g1" --local >"$tmp/g1.log" 2>&1 \
+  || { cat "$tmp/g1.log"; fail "g: the run with the plot: exit $?"; }
+/usr/bin/python3 - "$(dirname "$0")/../gui" "$tmp/g0/wall.png" "$tmp/g1/wall.png" <<'PY' || fail "g: wall.png"
+import sys
+sys.path.insert(0, sys.argv[1])
+from check_screenshot import read_png
+a, b = read_png(sys.argv[2]), read_png(sys.argv[3])
+diff = (a[..., :3] != b[..., :3]).any(axis=-1)
+ys, xs = diff.nonzero()
+print(f"   (g: {diff.sum()} pixels differ, x {xs.min()}..{xs.max()}, y {ys.min()}..{ys.max()})")
+# Inside the rectangle [4, 48) x [6, 36), on node a's tile (x < 64) only.
+ok = diff.sum() > 300 and xs.min() >= 4 and xs.max() < 48 and ys.min() >= 6 and ys.max() < 36
+sys.exit(0 if ok else 1)
+PY
+sed 's/"plot_on": \["a"\]/"plot_on": ["zz"]/' "$tmp/plot.json" >"$tmp/plot-bad.json"
+out=$("$head_bin" run --wall "$wall" --script "$tmp/plot-bad.json" --out "$tmp/g2" --local 2>&1); rc=$?
+[ $rc = 2 ] || fail "g: an unknown plot_on node: exit $rc, expected 2"
+grep -q "plot_on: no node 'zz'" <<<"$out" || fail "g: message: $out"
 
 [ $failed = 0 ] && echo "run-cli: all cases passed"
 exit $failed

@@ -11,6 +11,7 @@
 #include <string>
 
 #include "common/overlay_raster.hpp"
+#include "head/wall/session_script.hpp"
 #include "tests/wall/wall_fixture.hpp"
 
 using namespace voltune;
@@ -143,4 +144,33 @@ TEST_CASE("The plot overlay lands where the head says on the nodes it picks and 
   composite_overlay(across, tile_of("n1").x, tile_of("n1").y, e1.data.data(), e1.width, e1.height);
   CHECK(shown["n1"].data == e1.data);
   CHECK_FALSE(w.validation_reported());
+}
+
+TEST_CASE("Session scripts read plot_on plot_rect and plot_opacity and name bad values", "[wall]") {
+  const nlohmann::json j = nlohmann::json::parse(R"({"volume": "sphere:16", "plot_on": ["a"],
+      "plot_rect": [4, -6, 44, 30], "plot_opacity": 0.5,
+      "steps": [{"frames": 2}, {"frames": 1, "plot_on": []}]})");
+  auto ok = session_script_from_json(j, "s.json");
+  INFO((ok ? std::string() : ok.error().message));
+  REQUIRE(ok);
+  CHECK(ok->plot_on == std::vector<std::string>{"a"});
+  REQUIRE(ok->plot_rect);
+  CHECK(ok->plot_rect->y == -6);
+  CHECK(ok->plot_rect->width == 44);
+  CHECK(ok->plot_opacity == 0.5);
+  CHECK_FALSE(ok->steps[0].plot_on.has_value());
+  REQUIRE(ok->steps[1].plot_on.has_value());
+  CHECK(ok->steps[1].plot_on->empty());
+  const auto bad = [&](const char* key, nlohmann::json value) {
+    nlohmann::json b = j;
+    b[key] = std::move(value);
+    auto s = session_script_from_json(b, "s.json");
+    REQUIRE_FALSE(s);
+    return s.error().message;
+  };
+  CHECK_THAT(bad("plot_rect", {1, 2, 0, 3}), Catch::Contains("s.json.plot_rect: must be [x, y, width, height]"));
+  CHECK_THAT(bad("plot_rect", {1.5, 2, 3, 3}), Catch::Contains("s.json.plot_rect"));
+  CHECK_THAT(bad("plot_opacity", 2), Catch::Contains("s.json.plot_opacity: must be a number in [0, 1]"));
+  CHECK_THAT(bad("plot_on", "a"), Catch::Contains("s.json.plot_on: must be an array of node ids"));
+  CHECK_THAT(bad("plot_on", {"a", 3}), Catch::Contains("s.json.plot_on[1]: must be a node id"));
 }
