@@ -1,5 +1,6 @@
 #include "head/gui/gui_app.hpp"
 
+#include "head/gui/wall_plot_panel.hpp"
 #include "head/pcp/overlay_geometry.hpp"
 
 #include <signal.h>
@@ -133,6 +134,8 @@ class GuiApp {
     model_.set_history_frames(o.history);
     extras_.density = o.density == "on" ? DensityMode::On : o.density == "off" ? DensityMode::Off : DensityMode::Auto;
     extras_.density_above = o.density_above;
+    wall_plot_.nodes = o.plot_on;
+    if (auto place = wall_plot_placement(o.plot_rect, o.plot_opacity, wall)) wall_plot_.placement = *place;  // checked before
   }
 
   int run(Window& window, GuiRenderer& renderer, const protocol::State& initial);
@@ -144,6 +147,7 @@ class GuiApp {
   Status export_tf(const std::string& path, bool paraview);
   void send_tf();
   void send_wall_plot();  // the plot on the wall's --plot-on nodes, when it changed
+  void apply_wall_plot(const GuiAction::WallPlot& w);  // a script's wall_plot action
   void side_panel(const ScreenRect& area_rect, float width);
   void plot_window(const ScreenRect& area, const ScreenRect& preview);
   void go_back(const pcp::SelectedFrame& frame);
@@ -200,8 +204,11 @@ class GuiApp {
   enum class DragMode { None, Orbit, Pan } drag_ = DragMode::None;
   ScreenRect plot_rect_, plot_window_rect_;
   bool plot_visible_ = false;
+  WallPlotControl wall_plot_;          // the plot on the wall: nodes, rectangle, opacity
   std::uint64_t wall_plot_frame_ = 0;  // the plot frame last sent to the wall's nodes
-  std::optional<bool> wall_plot_shown_;  // and whether it was shown
+  bool wall_plot_sent_ = false;        // an overlay was sent this session (hiding must follow)
+  std::uint64_t wall_plot_sends_ = 0;
+  nlohmann::json wall_plot_last_;      // what was sent last (--stats)
   std::optional<std::string> pending_plot_export_;
   std::optional<std::string> pending_window_export_;  // F12: the whole window
   std::optional<Clock::time_point> preview_dirty_since_;
@@ -368,6 +375,7 @@ void GuiApp::apply_script() {
       extras_.density = *a.density == "on" ? DensityMode::On : *a.density == "off" ? DensityMode::Off : DensityMode::Auto;
     }
     if (a.node_bands) extras_.bands = *a.node_bands;
+    if (a.wall_plot) apply_wall_plot(*a.wall_plot);
     if (a.colour) {
       model_.set_colour_mode(*a.colour == "chronological" ? pcp::ColourMode::Chronological : pcp::ColourMode::ByNode);
     }
@@ -517,6 +525,9 @@ void GuiApp::side_panel(const ScreenRect& r, float width) {
     scale_panel(model_, extras_, outlier_rule_, summary_, pcp_view_);
   }
   if (ImGui::CollapsingHeader("Nodes", ImGuiTreeNodeFlags_DefaultOpen)) node_panel(*link_);
+  if (ImGui::CollapsingHeader("Plot on the wall", wall_plot_.nodes.empty() ? 0 : ImGuiTreeNodeFlags_DefaultOpen)) {
+    wall_plot_panel(wall_plot_, wall_);
+  }
   if (ImGui::CollapsingHeader("Plot")) {
     const PlotRequest req = plot_panel(model_, view_);
     if (req.clear_history) model_.clear();
@@ -765,6 +776,7 @@ nlohmann::json GuiApp::final_stats(const GuiRenderer& renderer) const {
   stats["window"] = {renderer.extent().width, renderer.extent().height};
   stats["validation_messages"] = renderer.validation_messages();
   stats["imgui_triangles_last_frame"] = ImGui::GetIO().MetricsRenderIndices / 3;
+  stats["wall_plot"] = {{"sent", wall_plot_sends_}, {"last", wall_plot_last_}};
   stats["plot_scale"] = {{"rows", model_.lines().size()}, {"density", pcp_view_.density_shown()},
                          {"batched_releases", batch_.releases}, {"last_refresh_ms", batch_.last_refresh_ms},
                          {"density_bin_ms_last", pcp_view_.density().last_bin_ms()},
@@ -849,18 +861,45 @@ std::optional<int> GuiApp::frame(Window& window, GuiRenderer& renderer) {
   return std::nullopt;
 }
 
+void GuiApp::apply_wall_plot(const GuiAction::WallPlot& w) {
+  if (w.on) {
+    std::vector<std::string> known;
+    for (const std::string& id : *w.on) {
+      if (std::any_of(wall_.nodes.begin(), wall_.nodes.end(), [&](const NodeConfig& n) { return n.id == id; })) {
+        known.push_back(id);
+      } else {
+        status_ = "wall_plot: no node '" + id + "' in the wall";
+      }
+    }
+    wall_plot_.nodes = std::move(known);
+  }
+  if (w.rect) {
+    wall_plot_.placement.x = static_cast<std::int32_t>(std::clamp<std::int64_t>((*w.rect)[0], -(1 << 20), 1 << 20));
+    wall_plot_.placement.y = static_cast<std::int32_t>(std::clamp<std::int64_t>((*w.rect)[1], -(1 << 20), 1 << 20));
+    wall_plot_.placement.width = static_cast<std::uint32_t>((*w.rect)[2]);
+    wall_plot_.placement.height = static_cast<std::uint32_t>((*w.rect)[3]);
+  }
+  if (w.opacity) wall_plot_.placement.opacity = *w.opacity;
+  if (w.shown) wall_plot_.shown = *w.shown;
+  wall_plot_.changed = true;
+}
+
 void GuiApp::send_wall_plot() {
-  if (o_.plot_on.empty()) return;
-  // Hide and show follow the head's plot window (H); new records each wall frame.
-  const bool shown = view_.show_plot;
+  if (wall_plot_.nodes.empty() && !wall_plot_sent_) return;
+  // Shown unless hidden in the panel or with the head's plot window (H);
+  // new records each wall frame; any change in the panel at once.
+  const bool shown = wall_plot_.shown && view_.show_plot && !wall_plot_.nodes.empty();
   const std::uint64_t frame = link_->plot_frame();
-  if (wall_plot_shown_ == shown && (frame == wall_plot_frame_ || !shown)) return;
-  auto place = wall_plot_placement(o_.plot_rect, o_.plot_opacity, wall_);  // checked at start
-  if (!place) return;
-  place->visible = shown;
-  link_->set_overlay(o_.plot_on, pcp::make_plot_overlay(model_, *place));
+  if (!wall_plot_.changed && (frame == wall_plot_frame_ || !shown)) return;
+  pcp::OverlayPlacement place = wall_plot_.placement;
+  place.visible = shown;
+  link_->set_overlay(wall_plot_.nodes, pcp::make_plot_overlay(model_, place));
   wall_plot_frame_ = frame;
-  wall_plot_shown_ = shown;
+  wall_plot_sent_ = true;
+  wall_plot_.changed = false;
+  ++wall_plot_sends_;
+  wall_plot_last_ = {{"visible", shown}, {"nodes", wall_plot_.nodes},
+                     {"rect", {place.x, place.y, place.width, place.height}}, {"opacity", place.opacity}};
 }
 
 int GuiApp::run(Window& window, GuiRenderer& renderer, const protocol::State& initial) {

@@ -64,7 +64,8 @@ Result<GuiAction> action_from_json(const nlohmann::json& a, const std::string& a
   static const char* const keys[] = {"frame", "camera", "params", "tf", "capture_reference", "clear", "history",
                                      "aggregation", "colour", "brush", "clear_brushes", "export_csv",
                                      "export_plot", "bookmark", "recall", "tf_points", "tf_point", "tf_undo",
-                                     "tf_redo", "export_tf", "export_tf_paraview", "density", "node_bands"};
+                                     "tf_redo", "export_tf", "export_tf_paraview", "density", "node_bands",
+                                     "wall_plot"};
   for (const auto& [key, value] : a.items()) {
     if (std::find(std::begin(keys), std::end(keys), key) == std::end(keys)) {
       return make_error(at + ": unknown key '" + key + "'");
@@ -129,6 +130,42 @@ Result<GuiAction> action_from_json(const nlohmann::json& a, const std::string& a
       return make_error(at + ".density: 'auto', 'on' or 'off', not '" + *s + "'");
     }
     out.density = *s;
+  }
+  if (a.contains("wall_plot")) {
+    const auto& w = a["wall_plot"];
+    const std::string wat = at + ".wall_plot";
+    if (!w.is_object()) return make_error(wat + ": expected {\"on\", \"rect\", \"opacity\", \"shown\"}");
+    GuiAction::WallPlot wp;
+    for (const auto& [key, value] : w.items()) {
+      if (key == "on") {
+        if (!value.is_array()) return make_error(wat + ".on: must be an array of node ids");
+        wp.on.emplace();
+        for (const auto& id : value) {
+          if (!id.is_string()) return make_error(wat + ".on: must be an array of node ids");
+          wp.on->push_back(id.get<std::string>());
+        }
+      } else if (key == "rect") {
+        if (!value.is_array() || value.size() != 4 ||
+            !std::all_of(value.begin(), value.end(), [](const nlohmann::json& v) { return v.is_number_integer(); }) ||
+            value[2].get<std::int64_t>() < 16 || value[3].get<std::int64_t>() < 16 ||
+            value[2].get<std::int64_t>() > 65536 || value[3].get<std::int64_t>() > 65536) {
+          return make_error(wat + ".rect: must be [x, y, width, height] in wall pixels (width and height 16..65536)");
+        }
+        wp.rect = std::array<std::int64_t, 4>{value[0].get<std::int64_t>(), value[1].get<std::int64_t>(),
+                                              value[2].get<std::int64_t>(), value[3].get<std::int64_t>()};
+      } else if (key == "opacity") {
+        if (!value.is_number() || !(value.get<double>() >= 0.0 && value.get<double>() <= 1.0)) {
+          return make_error(wat + ".opacity: must be a number in [0, 1]");
+        }
+        wp.opacity = value.get<double>();
+      } else if (key == "shown") {
+        if (!value.is_boolean()) return make_error(wat + ".shown: must be true or false");
+        wp.shown = value.get<bool>();
+      } else {
+        return make_error(wat + ": unknown key '" + key + "'");
+      }
+    }
+    out.wall_plot = std::move(wp);
   }
   if (a.contains("node_bands")) {
     auto b = bool_at(a, "node_bands", at);

@@ -59,6 +59,14 @@ struct GuiAction {
   std::optional<std::string> aggregation, colour;
   std::optional<std::string> density;  // "auto" | "on" | "off" (the plot's density mode)
   std::optional<bool> node_bands;      // the wall's and the outlier nodes' bands
+  // wall_plot: {"on": [ids], "rect": [x, y, w, h], "opacity": a, "shown": b}, each optional.
+  struct WallPlot {
+    std::optional<std::vector<std::string>> on;
+    std::optional<std::array<std::int64_t, 4>> rect;
+    std::optional<double> opacity;
+    std::optional<bool> shown;
+  };
+  std::optional<WallPlot> wall_plot;
   std::optional<ScriptBrush> brush;
   bool clear_brushes = false;
   std::optional<std::string> export_csv, export_plot;
