@@ -88,6 +88,9 @@ set_tests_properties(gui.tf_editor PROPERTIES TIMEOUT 200 LABELS "gui;wall")
 add_test(NAME gui.wall_plot COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/gui/wall_plot_test.sh"
          $<TARGET_FILE:voltune-head> $<TARGET_FILE:voltune-display> "${PROJECT_SOURCE_DIR}")
 set_tests_properties(gui.wall_plot PROPERTIES TIMEOUT 200 LABELS "gui;wall")
+add_test(NAME gui.hold_budget COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/gui/hold_budget_test.sh"
+         $<TARGET_FILE:voltune-head> $<TARGET_FILE:voltune-display> "${PROJECT_SOURCE_DIR}")
+set_tests_properties(gui.hold_budget PROPERTIES TIMEOUT 280 LABELS "gui;wall")
 add_test(NAME gui.synthetic COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/gui/synthetic_wall_test.sh"
          $<TARGET_FILE:voltune-head> "${PROJECT_SOURCE_DIR}")
 set_tests_properties(gui.synthetic PROPERTIES TIMEOUT 180 LABELS "gui")

@@ -148,6 +148,8 @@ class GuiApp {
   void send_tf();
   void send_wall_plot();  // the plot on the wall's --plot-on nodes, when it changed
   void apply_wall_plot(const GuiAction::WallPlot& w);  // a script's wall_plot action
+  void hold_budget_panel();  // "hold budget": the controller sets sampleDist and imageFactor
+  void hold_budget(std::optional<double> budget_ms);
   void side_panel(const ScreenRect& area_rect, float width);
   void plot_window(const ScreenRect& area, const ScreenRect& preview);
   void go_back(const pcp::SelectedFrame& frame);
@@ -205,6 +207,8 @@ class GuiApp {
   ScreenRect plot_rect_, plot_window_rect_;
   bool plot_visible_ = false;
   WallPlotControl wall_plot_;          // the plot on the wall: nodes, rectangle, opacity
+  bool holding_budget_ = false;
+  float budget_ms_ = 100.0f;           // the slowest node's time_ms to hold
   std::uint64_t wall_plot_frame_ = 0;  // the plot frame last sent to the wall's nodes
   bool wall_plot_sent_ = false;        // an overlay was sent this session (hiding must follow)
   std::uint64_t wall_plot_sends_ = 0;
@@ -376,6 +380,7 @@ void GuiApp::apply_script() {
     }
     if (a.node_bands) extras_.bands = *a.node_bands;
     if (a.wall_plot) apply_wall_plot(*a.wall_plot);
+    if (a.hold_budget) hold_budget(**a.hold_budget > 0.0 ? std::optional<double>(**a.hold_budget) : std::nullopt);
     if (a.colour) {
       model_.set_colour_mode(*a.colour == "chronological" ? pcp::ColourMode::Chronological : pcp::ColourMode::ByNode);
     }
@@ -509,6 +514,7 @@ void GuiApp::side_panel(const ScreenRect& r, float width) {
     if (req.params_changed) link_->set_params(params_);
     if (req.capture_reference) link_->capture_reference();
     if (req.clear_measurements) link_->clear_measurements();
+    hold_budget_panel();
   }
   if (ImGui::CollapsingHeader("Transfer function", ImGuiTreeNodeFlags_DefaultOpen)) {
     const TfEditorRequest req = tf_editor_panel(editor_, histogram_, tf_panel_);
@@ -777,6 +783,7 @@ nlohmann::json GuiApp::final_stats(const GuiRenderer& renderer) const {
   stats["validation_messages"] = renderer.validation_messages();
   stats["imgui_triangles_last_frame"] = ImGui::GetIO().MetricsRenderIndices / 3;
   stats["wall_plot"] = {{"sent", wall_plot_sends_}, {"last", wall_plot_last_}};
+  stats["hold_budget"] = holding_budget_ ? nlohmann::json(budget_ms_) : nlohmann::json(nullptr);
   stats["plot_scale"] = {{"rows", model_.lines().size()}, {"density", pcp_view_.density_shown()},
                          {"batched_releases", batch_.releases}, {"last_refresh_ms", batch_.last_refresh_ms},
                          {"density_bin_ms_last", pcp_view_.density().last_bin_ms()},
@@ -859,6 +866,32 @@ std::optional<int> GuiApp::frame(Window& window, GuiRenderer& renderer) {
     if (left > 0.5) std::this_thread::sleep_for(std::chrono::microseconds(static_cast<long>(left * 1000.0)));
   }
   return std::nullopt;
+}
+
+void GuiApp::hold_budget(std::optional<double> budget_ms) {
+  if (auto s = link_->set_budget(budget_ms); !s) {
+    status_ = s.error().message;
+    return;
+  }
+  holding_budget_ = budget_ms.has_value();
+  if (budget_ms) budget_ms_ = static_cast<float>(*budget_ms);
+}
+
+void GuiApp::hold_budget_panel() {
+  bool hold = holding_budget_;
+  if (ImGui::Checkbox("hold budget", &hold)) hold_budget(hold ? std::optional<double>(budget_ms_) : std::nullopt);
+  if (ImGui::IsItemHovered()) {
+    ImGui::SetTooltip("the controller (docs/study.md) picks sampleDist and imageFactor of every frame so the\n"
+                      "slowest node's time_ms stays at the budget, with the best expected MS-SSIM");
+  }
+  ImGui::SameLine();
+  ImGui::SetNextItemWidth(ImGui::GetContentRegionAvail().x * 0.5f);
+  if (ImGui::DragFloat("ms##budget", &budget_ms_, 1.0f, 1.0f, 10000.0f, "%.0f") && holding_budget_) {
+    hold_budget(static_cast<double>(budget_ms_));
+  }
+  if (const auto& st = link_->stats(); st.held_budget_ms) {
+    ImGui::TextDisabled("  held: sampleDist %.2f, imageFactor %.2f", st.held_sample_dist, st.held_image_factor);
+  }
 }
 
 void GuiApp::apply_wall_plot(const GuiAction::WallPlot& w) {

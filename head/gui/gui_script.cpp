@@ -65,7 +65,7 @@ Result<GuiAction> action_from_json(const nlohmann::json& a, const std::string& a
                                      "aggregation", "colour", "brush", "clear_brushes", "export_csv",
                                      "export_plot", "bookmark", "recall", "tf_points", "tf_point", "tf_undo",
                                      "tf_redo", "export_tf", "export_tf_paraview", "density", "node_bands",
-                                     "wall_plot"};
+                                     "wall_plot", "hold_budget"};
   for (const auto& [key, value] : a.items()) {
     if (std::find(std::begin(keys), std::end(keys), key) == std::end(keys)) {
       return make_error(at + ": unknown key '" + key + "'");
@@ -130,6 +130,16 @@ Result<GuiAction> action_from_json(const nlohmann::json& a, const std::string& a
       return make_error(at + ".density: 'auto', 'on' or 'off', not '" + *s + "'");
     }
     out.density = *s;
+  }
+  if (a.contains("hold_budget")) {
+    const auto& b = a["hold_budget"];
+    if (b.is_boolean() && !b.get<bool>()) {
+      out.hold_budget = std::optional<double>(0.0);
+    } else if (b.is_number() && b.get<double>() > 0.0 && b.get<double>() <= 1e7) {
+      out.hold_budget = std::optional<double>(b.get<double>());
+    } else {
+      return make_error(at + ".hold_budget: a budget in ms in (0, 1e7], or false");
+    }
   }
   if (a.contains("wall_plot")) {
     const auto& w = a["wall_plot"];

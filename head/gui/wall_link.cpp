@@ -73,6 +73,7 @@ WallLink::~WallLink() {
 // ---- wall thread ------------------------------------------------------------
 
 void WallLink::on_record(const MetricRecord& r) {
+  if (control_) control_->observe(r);  // the wall thread, as the session's sink
   std::lock_guard lock(mutex_);
   inbox_.push_back(r);
   for (std::size_t i = 0; i < wall_.nodes.size(); ++i) {
@@ -189,9 +190,13 @@ void WallLink::run() {
     if (!session_->frame_pending() && session_->live_nodes() > 0 && !paused) {
       std::optional<protocol::State> state;
       std::optional<std::pair<std::vector<std::string>, PlotOverlay>> overlay;
+      std::optional<std::optional<double>> budget;
+      RenderParams wanted_params;
       bool capture = false;
       {
         std::lock_guard lock(mutex_);
+        budget = std::exchange(budget_pending_, std::nullopt);
+        wanted_params = wanted_shared_.params;
         if (dirty_) {
           state = wanted_shared_;
           stats_shared_.last_coalesced = pending_events_;
@@ -202,7 +207,30 @@ void WallLink::run() {
         capture = std::exchange(capture_pending_, false);
         overlay = std::exchange(overlay_pending_, std::nullopt);
       }
+      if (budget) {
+        if (control_ && !*budget) {  // let go: the user's parameters again, at once
+          protocol::State next = state ? *state : session_->state();
+          next.params = wanted_params;
+          state = next;
+        }
+        control_.reset();
+        if (*budget) {
+          SessionScript script;
+          script.budget_ms = **budget;
+          script.reference_params = session_->state().reference_params;
+          auto c = RunControl::create(script, wall_, **budget, "voltune");
+          if (c) control_ = std::move(c).value();
+          else on_log("head", c.error().message);
+        }
+      }
+      if (control_) {
+        // Every frame: the controller's setting on the user's parameters.
+        protocol::State next = state ? *state : session_->state();
+        next.params = control_->choose(wanted_params, *session_);
+        state = next;
+      }
       if (state) session_->set_state(*state);
+      if (control_) control_->frame_asked(session_->next_frame_id());
       if (overlay) {
         if (auto s = session_->set_overlay(overlay->first, overlay->second); !s) on_log("head", s.error().message);
       }
@@ -210,6 +238,12 @@ void WallLink::run() {
       const std::uint64_t id = session_->request_frame(protocol::ImageRequest::Preview, width);
       std::lock_guard lock(mutex_);
       if (capture) reference_frame_shared_ = id;
+      stats_shared_.held_budget_ms.reset();
+      if (control_) {
+        stats_shared_.held_budget_ms = held_budget_;
+        stats_shared_.held_sample_dist = session_->state().params.sample_dist;
+        stats_shared_.held_image_factor = session_->state().params.image_factor;
+      }
       requested_.push_back(id);
       ++stats_shared_.frames_requested;
     }
@@ -353,6 +387,16 @@ void WallLink::set_transfer_function(const TransferFunction& tf) {
   wanted_shared_.transfer_function = tf;
   dirty_ = true;
   ++pending_events_;
+}
+
+Status WallLink::set_budget(std::optional<double> budget_ms) {
+  if (budget_ms) {
+    if (auto s = check_budget_ms(*budget_ms, "hold budget"); !s) return s;
+  }
+  std::lock_guard lock(mutex_);
+  budget_pending_ = budget_ms;
+  held_budget_ = budget_ms;
+  return ok_status();
 }
 
 void WallLink::set_overlay(std::vector<std::string> nodes, PlotOverlay overlay) {

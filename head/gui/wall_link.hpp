@@ -30,6 +30,7 @@
 #include "common/wall_config.hpp"
 #include "head/gui/preview_canvas.hpp"
 #include "head/pcp/model.hpp"
+#include "head/wall/run_control.hpp"
 #include "head/wall/session.hpp"
 
 namespace voltune::gui {
@@ -57,6 +58,9 @@ struct WallStats {
   std::uint64_t state_broadcasts = 0;      // set_state calls
   std::uint64_t input_events = 0;          // changes asked for
   unsigned last_coalesced = 0;             // changes folded into the last broadcast
+  // Hold budget: the setting the controller chose for the last frame asked.
+  std::optional<double> held_budget_ms;
+  double held_sample_dist = 0.0, held_image_factor = 0.0;
 };
 
 // The wall preview as of the last update() (the picture itself: take_preview).
@@ -101,6 +105,11 @@ class WallLink {
   // The plot on the wall's `nodes` (WallSession::set_overlay), sent before
   // the next frame request; a newer call replaces one not yet sent.
   void set_overlay(std::vector<std::string> nodes, PlotOverlay overlay);
+  // Hold a frame budget (issue 15): the voltune controller (common/
+  // budget_controller.hpp, as `run` drives it) picks sampleDist and
+  // imageFactor of every frame for the slowest node's time; nullopt: the
+  // user's parameters again. An out-of-range budget is an error.
+  Status set_budget(std::optional<double> budget_ms);
   void clear_measurements();    // command clear: the nodes drop their references
   void set_paused(bool paused);
   void quit_nodes();
@@ -150,6 +159,9 @@ class WallLink {
   unsigned pending_events_ = 0;
   bool capture_pending_ = false, clear_pending_ = false, quit_pending_ = false;
   std::optional<std::pair<std::vector<std::string>, PlotOverlay>> overlay_pending_;
+  std::optional<std::optional<double>> budget_pending_;  // a hold-budget change not yet taken
+  std::optional<double> held_budget_;                    // the budget held (as the GUI set it)
+  std::unique_ptr<RunControl> control_;                  // wall thread only: while a budget is held
   bool paused_ = false, stop_ = false;
   std::uint32_t preview_width_ = 256;
   PreviewCanvas canvas_;

@@ -1,0 +1,55 @@
+#!/usr/bin/env bash
+# ctest gui.hold_budget: "hold budget" from the GUI (issue 15). `voltune-head
+# gui --demo` on the local five-node wall under Xvfb; a GUI script holds a
+# budget far below what the user's setting costs, then lets go. Checks: while
+# held, the records carry a coarser setting than the user's (the controller
+# chose it), frame times come down, and after letting go the records carry
+# the user's setting again. Usage: hold_budget_test.sh HEAD DISPLAY SRC
+set -euo pipefail
+head_bin=$1
+display_bin=$2
+src=$3
+
+. "$src/tests/gui/gui_test_setup.sh"
+gui_test_setup gui.hold_budget "$src"
+cat > "$work/script.json" <<JSON
+[{"frame": 0, "params": {"sampleDist": 0.5, "imageFactor": 1}, "history": 60},
+ {"frame": 3, "hold_budget": 8},
+ {"frame": 14, "hold_budget": false},
+ {"frame": 19, "export_csv": "$work/out/all.csv"}]
+JSON
+VOLTUNE_DISPLAY="$display_bin" timeout 250 xvfb-run -a -s "-screen 0 1600x900x24" \
+  "$head_bin" gui --demo --wall "$work/wall.json" --volume jet:180x80x80 --size 1280x720 \
+  --script "$work/script.json" --frames 20 --out "$work/out" \
+  --bookmarks "$work/out/bookmarks.json" --stats "$work/out/stats.json" --validate \
+  --join-timeout 90 --timeout 240 2> >(tee "$work/gui.err" >&2)
+
+/usr/bin/python3 - "$work" <<'PY'
+import csv, statistics, sys
+work = sys.argv[1]
+rows = list(csv.DictReader(open(f"{work}/out/all.csv")))
+by_frame = {}
+for r in rows: by_frame.setdefault(int(r["frame_id"]), []).append(r)
+def setting(f): return {(float(r["params.sampleDist"]), float(r["params.imageFactor"])) for r in by_frame[f]}
+def slowest(f): return max(float(r["time_ms"] or r["frame_ms"]) for r in by_frame[f])
+frames = sorted(f for f, rs in by_frame.items() if len(rs) == 5)
+user = (0.5, 1.0)
+before = [f for f in frames if f <= 3]
+held = [f for f in frames if 7 <= f <= 14]
+after = [f for f in frames if f >= 17]
+fail = []
+if not before or not held or not after: fail.append(f"frames missing: before {before}, held {held}, after {after}")
+else:
+    coarser = [f for f in held if all(sd > user[0] or fct > user[1] for sd, fct in setting(f))]
+    print(f"gui.hold_budget: held frames {held}: settings {[sorted(setting(f)) for f in held]}")
+    print(f"gui.hold_budget: slowest time_ms before {statistics.median(slowest(f) for f in before):.1f}, "
+          f"held {statistics.median(slowest(f) for f in held):.1f}, after {statistics.median(slowest(f) for f in after):.1f}")
+    if len(coarser) < len(held) // 2: fail.append(f"only {len(coarser)} of {len(held)} held frames are coarser than the user's setting")
+    if not statistics.median(slowest(f) for f in held) < statistics.median(slowest(f) for f in before):
+        fail.append("holding the budget did not make the frames faster")
+    for f in after:
+        if setting(f) != {user}: fail.append(f"frame {f} after letting go: {setting(f)}, expected the user's {user}")
+for f in fail: print("FAIL:", f)
+sys.exit(1 if fail else 0)
+PY
+echo "gui.hold_budget: passed"
