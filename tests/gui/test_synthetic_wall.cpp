@@ -2,6 +2,7 @@
 // node joins, frames complete with one record and one preview tile per node,
 // the session rejects nothing, the records follow the parameters the head
 // sets, and the planted slow node is the outlier.
+#include <algorithm>
 #include <chrono>
 #include <thread>
 
@@ -37,6 +38,9 @@ TEST_CASE("A synthetic wall of 12 nodes drives the wall link like real daemons",
   auto opened = WallLink::open(*wall, initial, model, 128);
   REQUIRE(opened);
   WallLink& link = **opened;
+  // Paused until all twelve are live: a frame asked while a node is still
+  // joining is not asked of it, and its answer is (rightly) refused.
+  link.set_paused(true);
   auto nodes = SyntheticWall::start(*wall, spec);
 
   const auto pump_until = [&](auto done, double seconds) {
@@ -48,10 +52,17 @@ TEST_CASE("A synthetic wall of 12 nodes drives the wall link like real daemons",
     }
     return false;
   };
+  REQUIRE(pump_until([&] {
+    const auto& ns = link.nodes();
+    return ns.size() == 12 && std::all_of(ns.begin(), ns.end(), [](const NodeView& v) { return v.live; });
+  }, 30.0));
+  link.set_paused(false);
   REQUIRE(pump_until([&] { return link.stats().full_frames >= 4; }, 30.0));
+  std::string events;
+  for (const std::string& e : link.events()) events += e + "\n";
   for (const auto& n : link.nodes()) {
     CHECK(n.live);
-    INFO(n.id << ": " << n.last_error);
+    INFO(n.id << ": " << n.last_error << "\nthe head's events:\n" << events);
     CHECK(n.rejected == 0);
     CHECK(n.last_error.empty());
   }
