@@ -15,12 +15,12 @@ gui_test_setup gui.hold_budget "$src"
 cat > "$work/script.json" <<JSON
 [{"frame": 0, "params": {"sampleDist": 0.5, "imageFactor": 1}, "history": 60},
  {"frame": 3, "hold_budget": 8},
- {"frame": 14, "hold_budget": false},
- {"frame": 19, "export_csv": "$work/out/all.csv"}]
+ {"frame": 12, "hold_budget": false},
+ {"frame": 21, "export_csv": "$work/out/all.csv"}]
 JSON
 VOLTUNE_DISPLAY="$display_bin" timeout 250 xvfb-run -a -s "-screen 0 1600x900x24" \
   "$head_bin" gui --demo --wall "$work/wall.json" --volume jet:180x80x80 --size 1280x720 \
-  --script "$work/script.json" --frames 20 --out "$work/out" \
+  --script "$work/script.json" --frames 22 --out "$work/out" \
   --bookmarks "$work/out/bookmarks.json" --stats "$work/out/stats.json" --validate \
   --join-timeout 90 --timeout 240 2> >(tee "$work/gui.err" >&2)
 
@@ -35,8 +35,12 @@ def slowest(f): return max(float(r["time_ms"] or r["frame_ms"]) for r in by_fram
 frames = sorted(f for f, rs in by_frame.items() if len(rs) == 5)
 user = (0.5, 1.0)
 before = [f for f in frames if f <= 3]
-held = [f for f in frames if 7 <= f <= 14]
-after = [f for f in frames if f >= 17]
+held = [f for f in frames if 7 <= f <= 12]
+# Script frames count the wall frames the GUI has seen; the wall thread may
+# have asked a few more by then, so the user's setting returns within a few
+# frames of frame 12: from the first frame after 12 that has it, every one.
+back = [f for f in frames if f > 12 and setting(f) == {user}]
+after = [f for f in frames if back and f >= back[0]]
 fail = []
 if not before or not held or not after: fail.append(f"frames missing: before {before}, held {held}, after {after}")
 else:
@@ -47,6 +51,9 @@ else:
     if len(coarser) < len(held) // 2: fail.append(f"only {len(coarser)} of {len(held)} held frames are coarser than the user's setting")
     if not statistics.median(slowest(f) for f in held) < statistics.median(slowest(f) for f in before):
         fail.append("holding the budget did not make the frames faster")
+    print(f"gui.hold_budget: the user's setting back from frame {back[0] if back else None}")
+    if back and back[0] > 12 + 6: fail.append(f"the user's setting came back only at frame {back[0]}")
+    if len(after) < 3: fail.append(f"only {len(after)} frames after letting go: {after}")
     for f in after:
         if setting(f) != {user}: fail.append(f"frame {f} after letting go: {setting(f)}, expected the user's {user}")
 for f in fail: print("FAIL:", f)
