@@ -17,9 +17,10 @@ src=$3
 
 . "$src/tests/gui/gui_test_setup.sh"
 gui_test_setup gui.tf_editor "$src"
-# jet's points: 0, 0.08, 0.3, 0.6, 1.
+# jet's points: 0, 0.08, 0.3, 0.6, 1. No outlier bands: a slow node's red tint on the
+# preview (a loaded machine makes one) is not the volume the check looks for.
 cat > "$work/script.json" <<JSON
-[{"frame": 0, "params": {"sampleDist": 1.0, "imageFactor": 2}, "history": 40},
+[{"frame": 0, "params": {"sampleDist": 1.0, "imageFactor": 2}, "history": 40, "node_bands": false},
  {"frame": 2, "export_csv": "$work/out/before.csv"},
  {"frame": 3, "tf_point": {"add": [0.45, 1.0, 0.0, 0.0, 0.9]}},
  {"frame": 3, "tf_point": {"move": [3, 0.47, 0.8]}},
