@@ -175,6 +175,8 @@ json to_json(const MetricRecord& r) {
       {"time_ms_min", optional_json(r.time_ms_min)},
       {"time_ms_max", optional_json(r.time_ms_max)},
       {"predicted_ms", optional_json(r.predicted_ms)},
+      {"refine_pass", optional_json(r.refine_pass)},
+      {"refine_passes", optional_json(r.refine_passes)},
   };
 }
 
@@ -239,6 +241,12 @@ Result<MetricRecord> metric_record_from_json(const json& j, const std::string& w
   r.time_ms_max = f.measured_or_null("time_ms_max");
   // Added after version 1's first files: absent reads as null.
   if (f.has("predicted_ms")) r.predicted_ms = f.measured_or_null("predicted_ms");
+  if (f.has("refine_pass")) r.refine_pass = f.uint_or_null("refine_pass");
+  if (f.has("refine_passes")) r.refine_passes = f.uint_or_null("refine_passes");
+  if (r.refine_pass.has_value() != r.refine_passes.has_value() ||
+      (r.refine_pass && *r.refine_pass >= *r.refine_passes)) {
+    return make_error(what + ": refine_pass must be below refine_passes, and both set or both null");
+  }
   if (!f.ok()) return f.error();
   if (Status s = check_util(r, what); !s.ok()) return s.error();
   return r;
@@ -336,6 +344,9 @@ Status check_wire_ranges(const MetricRecord& r) {
   c.number("time_ms_min", r.time_ms_min, 0.0, kMaxMs);
   c.number("time_ms_max", r.time_ms_max, 0.0, kMaxMs);
   c.number("predicted_ms", r.predicted_ms, 0.0, kMaxMs);
+  c.require(r.refine_pass.has_value() == r.refine_passes.has_value() &&
+                (!r.refine_passes || (*r.refine_passes >= 1 && *r.refine_passes <= 64 && *r.refine_pass < *r.refine_passes)),
+            "refine_pass, refine_passes: both or neither, 0 <= refine_pass < refine_passes <= 64");
   return c.status();
 }
 

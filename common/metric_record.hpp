@@ -77,6 +77,11 @@ struct MetricRecord {
   // this node and setting when it asked the frame, before the frame was
   // rendered (absent: no prediction yet, or written before the field existed).
   std::optional<double> predicted_ms;
+
+  // A refinement pass at rest (issue 15.3): pass refine_pass of refine_passes
+  // (stride^2) of the reference params on one pixel lattice, the quality
+  // that of the tile as shown after it (absent: a frame of the state's params).
+  std::optional<std::uint64_t> refine_pass, refine_passes;
 };
 
 // JSON has no infinity: +inf is written as the string "inf" (and -inf as

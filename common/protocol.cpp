@@ -112,11 +112,13 @@ json body_json(const State& m) {
           {"reference_params", m.reference_params.to_json()}};
 }
 json body_json(const Frame& m) {
-  return {{"head_session", m.head_session},
+  json j = {{"head_session", m.head_session},
           {"frame_id", m.frame_id},
           {"state_seq", m.state_seq},
           {"want_image", name_of(kImageRequests, m.want_image)},
           {"preview_width", m.preview_width}};
+  if (m.refine) j["refine"] = {{"pass", m.refine->pass}, {"stride", m.refine->stride}};
+  return j;
 }
 json body_json(const Command& m) {
   return {{"head_session", m.head_session}, {"command", name_of(kCommands, m.command)}};
@@ -196,6 +198,13 @@ Frame read_frame(JsonReader& b, int) {
   m.state_seq = b.uint("state_seq", 0, kU64Max);
   m.want_image = read_enum(b, "want_image", kImageRequests);
   m.preview_width = static_cast<std::uint32_t>(b.uint("preview_width", 1, kMaxPreviewWidth));
+  if (b.has("refine")) {
+    JsonReader r = b.object("refine", {"pass", "stride"});
+    RefinePass pass;
+    pass.stride = static_cast<std::uint32_t>(r.uint("stride", 1, kMaxRefineStride));
+    pass.pass = static_cast<std::uint32_t>(r.uint("pass", 0, std::uint64_t{pass.stride} * pass.stride - 1));
+    if (b.ok()) m.refine = pass;
+  }
   return m;
 }
 
@@ -394,7 +403,8 @@ ErrorReport read_error(JsonReader& b, int) {
 
 constexpr std::string_view kStateKeys[] = {"head_session", "state_seq", "camera", "params", "transfer_function", "volume",
                                            "reference_params"};
-constexpr std::string_view kFrameKeys[] = {"head_session", "frame_id", "state_seq", "want_image", "preview_width"};
+constexpr std::string_view kFrameKeys[] = {"head_session", "frame_id", "state_seq", "want_image", "preview_width",
+                                           "refine"};
 constexpr std::string_view kCommandKeys[] = {"head_session", "command"};
 constexpr std::string_view kWelcomeKeys[] = {"node", "head_session"};
 constexpr std::string_view kHelloKeys[] = {"node", "pid", "device", "protocol", "capabilities"};

@@ -59,6 +59,17 @@ struct State {
   RenderParams reference_params;
 };
 
+// A refinement pass at rest (issue 15.3): the frame renders the state's
+// reference_params on the pixels of one lattice of a stride x stride
+// interleave (pass k of stride^2, order in common/refinement.hpp) into the
+// tile it showed last; after all passes the tile is the reference image.
+struct RefinePass {
+  std::uint32_t pass = 0;    // 0 .. stride^2 - 1
+  std::uint32_t stride = 1;  // 1 .. kMaxRefineStride
+  bool operator==(const RefinePass&) const = default;
+};
+inline constexpr std::uint32_t kMaxRefineStride = 8;
+
 struct Frame {
   static constexpr std::string_view kType = "frame";
   std::string head_session;
@@ -66,6 +77,7 @@ struct Frame {
   std::uint64_t state_seq = 0;  // the state this frame must be rendered with
   ImageRequest want_image = ImageRequest::None;
   std::uint32_t preview_width = 256;  // 1..kMaxPreviewWidth, used when want_image is Preview
+  std::optional<RefinePass> refine;   // absent: render the state's params
 };
 
 struct Command {

@@ -141,7 +141,7 @@ const std::vector<Column>& columns() {
     for (const auto key : kV1ParamOrder) add_param_columns(*find_param(key), out);
     out.insert(out.end(), std::begin(kAfterParams), std::end(kAfterParams));
     // Later parameters and fields in the order they were added: the
-    // parameters that predate predicted_ms, predicted_ms, then any parameter
+    // parameters that predate predicted_ms, predicted_ms, refine_pass(es), then any parameter
     // the table gains after it.
     constexpr std::string_view kBeforePredicted[] = {"opacityTable", "preintegrated"};
     const auto listed = [](const auto& list, std::string_view key) {
@@ -149,6 +149,8 @@ const std::vector<Column>& columns() {
     };
     for (const auto key : kBeforePredicted) add_param_columns(*find_param(key), out);
     out.push_back({"predicted_ms", ""});
+    out.push_back({"refine_pass", ""});
+    out.push_back({"refine_passes", ""});
     for (const auto& row : render_param_table()) {
       if (!listed(kV1ParamOrder, row.key) && !listed(kBeforePredicted, row.key)) add_param_columns(row, out);
     }

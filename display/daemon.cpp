@@ -326,11 +326,26 @@ void DisplayDaemon::render_frame(const protocol::Frame& frame) {
   }
   RenderOptions options;
   options.blend = options_.wall.nodes[options_.node].blend;
+  // A refinement pass renders the reference params on one pixel lattice into
+  // the tile shown last (common/refinement.hpp); every other frame seeds it.
+  const std::optional<protocol::RefinePass> refine = frame.refine;
+  const RenderParams& params = refine ? state_->reference_params : state_->params;
+  options.seed_refinement = !refine;
+  if (refine) options.interleave = RenderOptions::Interleave{refine->stride, refine_offset(refine->stride, refine->pass)};
   // Render on a worker thread and keep heartbeating meanwhile: a frame that
   // takes longer than the head's node_lost_ms must not look like a dead node.
   // Only the worker touches the GPU until it is done; the sockets stay here.
-  auto pending = std::async(std::launch::async,
-                            [&] { return caster_->render(state_->camera, view_, state_->params, options); });
+  auto pending = std::async(std::launch::async, [&]() -> Result<FrameResult> {
+    if (refine && !caster_->has_refinement_seed(state_->camera, view_)) {
+      // Nothing of this view to refine (this daemon joined, or the volume
+      // reloaded, since the last frame): the state's frame first, as the seed.
+      RenderOptions seed = options;
+      seed.interleave.reset();
+      seed.seed_refinement = true;
+      if (auto r = caster_->render(state_->camera, view_, state_->params, seed); !r) return r.error();
+    }
+    return caster_->render(state_->camera, view_, params, options);
+  });
   const auto heartbeat = std::chrono::milliseconds(options_.wall.timeouts.heartbeat_ms);
   while (pending.wait_for(heartbeat) != std::future_status::ready) send_heartbeat();
   Result<FrameResult> result = make_error("no result");
@@ -366,8 +381,12 @@ void DisplayDaemon::render_frame(const protocol::Frame& frame) {
 
   // After frame_done: the lock need not wait for quality metrics or images.
   const RecordContext context{node_id_, frame.frame_id, state_->volume, state_->transfer_function.name,
-                              state_->camera, view_, state_->params};
+                              state_->camera, view_, params};
   MetricRecord record = make_record(*result, gpu_.device.info(), context);
+  if (refine) {
+    record.refine_pass = refine->pass;
+    record.refine_passes = std::uint64_t{refine->stride} * refine->stride;
+  }
   record.breakdown.present_ms = present_ms + overlay_ms;  // drawing the plot counts as presenting
   record.frame_ms += present_ms + overlay_ms;
   const std::string key = reference_key();

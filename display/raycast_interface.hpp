@@ -16,6 +16,7 @@ inline constexpr std::uint32_t kOutput = 5;
 inline constexpr std::uint32_t kOccupancy = 6;
 inline constexpr std::uint32_t kGradient = 7;
 inline constexpr std::uint32_t kPreintegration = 8;
+inline constexpr std::uint32_t kAccumulation = 9;
 }  // namespace binding
 
 struct alignas(16) Float4 { float x = 0, y = 0, z = 0, w = 0; };

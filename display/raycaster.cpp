@@ -15,6 +15,7 @@
 #include "display/counter_bounds.hpp"
 #include "display/gradient_volume.hpp"
 #include "common/preintegration.hpp"
+#include "common/protocol.hpp"
 #include "common/gpu/check.hpp"
 
 namespace voltune {
@@ -36,6 +37,7 @@ constexpr vk::BindingDecl kUpscaleBindings[] = {
     {binding::kFrame, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, "frame"},
     {binding::kLowRes, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, "lowres"},
     {binding::kOutput, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, "output"},
+    {binding::kAccumulation, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, "accumulation"},
 };
 
 enum Query : std::uint32_t { kRaycastBegin = 0, kRaycastEnd = 1, kUpscaleEnd = 2, kQueryCount = 3 };
@@ -157,6 +159,7 @@ void RayCaster::ensure_gradients() {
 }
 
 Status RayCaster::set_volume(const Volume& volume) {
+  ++scene_serial_;  // the accumulation shows the old volume (also when this call fails: safe)
   const std::uint32_t limit = device_.info().max_image_dimension_3d;
   for (int a = 0; a < 3; ++a) {
     if (volume.dims[a] == 0 || volume.dims[a] > limit) {
@@ -237,6 +240,7 @@ Status RayCaster::set_volume(const Volume& volume) {
 
 void RayCaster::set_transfer_function(const TransferFunction& tf) {
   device_.wait_idle();
+  ++scene_serial_;  // the accumulation shows the old TF
   tf_table_ = tf.bake(kTransferFunctionSize);
   tf_image_ = vk::create_image(device_, {VK_IMAGE_TYPE_1D, VK_FORMAT_R32G32B32A32_SFLOAT,
                                          {2 * kTransferFunctionSize, 1, 1},
@@ -324,6 +328,29 @@ void RayCaster::ensure_frame_buffers(std::size_t lowres_samples, std::size_t til
   }
 }
 
+void RayCaster::ensure_accumulation(std::size_t tile_pixels) {
+  const VkDeviceSize bytes = std::max<std::size_t>(tile_pixels, 1) * sizeof(std::uint32_t);
+  if (accumulation_.size() >= bytes) return;
+  device_.wait_idle();
+  seed_.reset();  // a new buffer holds no tile
+  accumulation_ = vk::create_buffer(device_, {bytes, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                                              vk::MemoryDomain::Device, "raycaster.accumulation"});
+  upscale_.bind_buffer(binding::kAccumulation, accumulation_.get());
+}
+
+namespace {
+bool same_camera(const Camera& a, const Camera& b) {
+  return a.eye == b.eye && a.forward == b.forward && a.up == b.up && a.fovy_deg == b.fovy_deg;
+}
+bool same_view(const TileView& a, const TileView& b) {
+  return a.wall_width == b.wall_width && a.wall_height == b.wall_height && a.tile == b.tile;
+}
+}  // namespace
+
+bool RayCaster::has_refinement_seed(const Camera& camera, const TileView& view) const {
+  return seed_ && seed_->scene == scene_serial_ && same_camera(seed_->camera, camera) && same_view(seed_->view, view);
+}
+
 std::uint32_t RayCaster::row_stride(std::uint32_t groups_y) const {
   // Only CPU devices split a dispatch into one contiguous block per thread;
   // GPUs keep neighbouring rows together for cache locality.
@@ -360,7 +387,9 @@ FrameUniforms RayCaster::make_uniforms(const Camera& camera, const TileView& vie
   u.grid = {view.wall_width, view.wall_height, grid.grid_width, grid.grid_height};
   u.lowres = {grid.origin_x, grid.origin_y, grid.width, grid.height};
   u.tile = {view.tile.x, view.tile.y, view.tile.width, view.tile.height};
-  u.misc = {p.ess_factor, options.balance_rows ? row_stride(groups(grid.height)) : 1u, 0, 0};
+  const auto& il = options.interleave;
+  u.misc = {p.ess_factor, options.balance_rows ? row_stride(groups(grid.height)) : 1u, il ? il->stride : 0u,
+            il ? il->offset.x | (il->offset.y << 16) : 0u};
   u.blend = {options.blend.left, options.blend.right, options.blend.top, options.blend.bottom};
   const auto b = static_cast<float>(kBrickSize);
   u.brick_map = {static_cast<float>(vol.dims[0]) / b, static_cast<float>(vol.dims[1]) / b,
@@ -376,7 +405,22 @@ Result<FrameResult> RayCaster::render(const Camera& camera, const TileView& view
   if (!tf_) return make_error("render: no transfer function was set");
   if (auto s = validate(params); !s) return s.error();
   if (auto s = validate(view); !s) return s.error();
-  const LowResGrid grid = low_res_grid(view, params.image_factor);
+  if (const auto& il = options.interleave) {
+    if (il->stride < 1 || il->stride > protocol::kMaxRefineStride || il->offset.x >= il->stride ||
+        il->offset.y >= il->stride) {
+      return make_error("render: refinement pass at offset " + std::to_string(il->offset.x) + "," +
+                        std::to_string(il->offset.y) + " of stride " + std::to_string(il->stride) +
+                        " (stride 1.." + std::to_string(protocol::kMaxRefineStride) + ", offsets below it)");
+    }
+    if (params.image_factor != 1.0) return make_error("render: a refinement pass renders at imageFactor 1");
+    if (!has_refinement_seed(camera, view)) {
+      return make_error("render: a refinement pass needs a seeded frame of the same camera, tile, volume and "
+                        "transfer function first");
+    }
+  }
+  const LowResGrid grid = options.interleave
+                              ? lattice_grid(view, options.interleave->stride, options.interleave->offset)
+                              : low_res_grid(view, params.image_factor);
   const double step = params.sample_dist * volume_meta_->min_spacing();
   const CounterBounds bounds = counter_bounds(volume_meta_->extent(), step,
                                               // counts are summed in 32 bits per workgroup
@@ -404,6 +448,7 @@ Result<FrameResult> RayCaster::render(const Camera& camera, const TileView& view
   const std::size_t tile_pixels = std::size_t{view.tile.width} * view.tile.height;
   const bool blended = options.blend != Blend{};
   ensure_frame_buffers(lowres_samples, tile_pixels * (blended ? 2 : 1));
+  ensure_accumulation(tile_pixels);
 
   if (options.blend.left + options.blend.right > view.tile.width ||
       options.blend.top + options.blend.bottom > view.tile.height) {
@@ -420,9 +465,10 @@ Result<FrameResult> RayCaster::render(const Camera& camera, const TileView& view
   // Image factor 1 without blend ramps: the samples are the tile's pixels
   // (low_res_grid), so the ray caster writes them and the upscale pass is skipped.
   const bool direct = result.grid.width == view.tile.width && result.grid.height == view.tile.height &&
-                      result.grid.origin_x == view.tile.x && result.grid.origin_y == view.tile.y && !blended;
+                      result.grid.origin_x == view.tile.x && result.grid.origin_y == view.tile.y && !blended &&
+                      !options.interleave;
   VkPipeline raycast = raycast_.pipeline(spec_values(kRaycastConstants, RaycastKey{v, options.split_loop, options.footprint, direct}));
-  VkPipeline upscale = upscale_.pipeline(spec_values(kUpscaleConstants, UpscaleKey{params.image_factor == 1.0, blended}));
+  VkPipeline upscale = upscale_.pipeline(spec_values(kUpscaleConstants, UpscaleKey{params.image_factor == 1.0, blended, options.interleave.has_value(), options.seed_refinement}));
 
   VkCommandBuffer cmd = commands_.begin();
   timestamps_.reset(cmd);
@@ -450,6 +496,13 @@ Result<FrameResult> RayCaster::render(const Camera& camera, const TileView& view
     VkDescriptorSet upscale_set = upscale_.descriptor_set();
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, upscale_.layout(), 0, 1, &upscale_set, 0, nullptr);
     vkCmdDispatch(cmd, groups(view.tile.width), groups(view.tile.height), 1);
+  } else if (options.seed_refinement) {  // the ray caster wrote the tile: keep a copy for refinement
+    vk::memory_barrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
+                       VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT);
+    const VkBufferCopy copy{0, 0, tile_pixels * 4};
+    vkCmdCopyBuffer(cmd, output_.get(), accumulation_.get(), 1, &copy);
+    vk::memory_barrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
+                       VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
   }
   timestamps_.write(cmd, kUpscaleEnd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT);
   vk::memory_barrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
@@ -506,6 +559,7 @@ Result<FrameResult> RayCaster::render(const Camera& camera, const TileView& view
   result.timings.breakdown.readback_ms = ms_since(readback_start);
   result.timings.frame_ms = ms_since(start);
   result.timings.end_ns = monotonic_now_ns();
+  if (options.seed_refinement) seed_ = Seed{camera, view, scene_serial_};
   return result;
 }
 

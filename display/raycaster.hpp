@@ -16,6 +16,7 @@
 #include "common/render_params.hpp"
 #include "common/result.hpp"
 #include "common/preintegration.hpp"
+#include "common/refinement.hpp"
 #include "common/transfer_function.hpp"
 #include "common/wall_config.hpp"
 #include "common/volume.hpp"
@@ -69,6 +70,18 @@ struct RenderOptions {
   // Tests only: the 64-bit counters start at this value instead of 0, so a
   // cheap frame can show that the totals carry past 2^32 (docs/robustness.md).
   std::uint64_t counter_start = 0;
+  // Refinement at rest (common/refinement.hpp). seed_refinement: this frame's
+  // tile becomes the accumulation that passes start from (the daemon's
+  // frames; not references). interleave: a pass that renders only the
+  // lattice `offset` of a `stride` interleave with params (imageFactor 1)
+  // into the accumulation and returns it as the tile; it needs a seed of the
+  // same camera, view, volume and transfer function (has_refinement_seed).
+  bool seed_refinement = false;
+  struct Interleave {
+    std::uint32_t stride = 1;
+    LatticeOffset offset;
+  };
+  std::optional<Interleave> interleave;
 };
 
 class RayCaster {
@@ -90,6 +103,9 @@ class RayCaster {
                              const RenderOptions& options = {});
 
   const vk::Device& device() const { return device_; }
+  // Whether a refinement pass of this camera and view can start from the
+  // accumulation (a seeded frame of it, nothing changed since but passes).
+  bool has_refinement_seed(const Camera& camera, const TileView& view) const;
 
   // The last frame's tile as the projector shows it: edge-blended when the
   // frame had blend ramps, else the same as FrameResult::image. Read from the
@@ -129,6 +145,7 @@ class RayCaster {
 
  private:
   void ensure_frame_buffers(std::size_t lowres_samples, std::size_t tile_pixels);
+  void ensure_accumulation(std::size_t tile_pixels);
   FrameUniforms make_uniforms(const Camera& camera, const TileView& view, const RenderParams& params,
                               const LowResGrid& grid, const RenderOptions& options) const;
   std::uint32_t row_stride(std::uint32_t groups_y) const;
@@ -162,6 +179,14 @@ class RayCaster {
   vk::Buffer counters_;
   vk::Buffer lowres_;
   vk::Buffer output_;
+  vk::Buffer accumulation_;  // the tile refinement passes write into (unblended RGBA8)
+  struct Seed {
+    Camera camera;
+    TileView view;
+    std::uint64_t scene = 0;  // scene_serial_ when seeded
+  };
+  std::optional<Seed> seed_;
+  std::uint64_t scene_serial_ = 0;  // counts volume and transfer-function changes
   std::unique_ptr<UtilSampler> util_;
   GpuClock clock_;
   std::optional<Volume> volume_meta_;  // the volume (voxels kept for the gradients)

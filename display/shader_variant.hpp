@@ -40,6 +40,8 @@ struct RaycastKey {
 struct UpscaleKey {
   bool identity = false;  // image factor 1: one sample per pixel
   bool blend = false;     // the tile has edge-blend ramps
+  bool interleave = false;  // a refinement pass: one pixel lattice into the accumulation
+  bool seed = false;        // keep the tile as the accumulation refinement starts from
 };
 
 // The specialization constants of a shader, in one list: the constant_id and
@@ -71,6 +73,8 @@ inline constexpr SpecConstant<RaycastKey> kRaycastConstants[] = {
 inline constexpr SpecConstant<UpscaleKey> kUpscaleConstants[] = {
     {0, "kIdentity", [](const UpscaleKey& k) { return k.identity; }},
     {1, "kBlend", [](const UpscaleKey& k) { return k.blend; }},
+    {2, "kInterleave", [](const UpscaleKey& k) { return k.interleave; }},
+    {3, "kSeed", [](const UpscaleKey& k) { return k.seed; }},
 };
 
 template <class Key, std::size_t N>

@@ -148,7 +148,11 @@ void main() {
 
   if (inside) {
     const uvec2 k = frame.lowres.xy + local;
-    const vec2 wall = (vec2(k) + 0.5) * frame.march.w;
+    // misc.z > 0: a refinement pass, sample k is pixel k * stride + offset
+    // (offset packed in misc.w), the same ray the reference casts there.
+    const vec2 wall = frame.misc.z != 0u
+                          ? vec2(k) * float(frame.misc.z) + vec2(frame.misc.w & 0xffffu, frame.misc.w >> 16u) + 0.5
+                          : (vec2(k) + 0.5) * frame.march.w;
     const vec2 ndc = vec2(2.0 * wall.x / float(frame.grid.x) - 1.0, 1.0 - 2.0 * wall.y / float(frame.grid.y));
     const vec3 dir = normalize(frame.forward.xyz + ndc.x * frame.right.xyz + ndc.y * frame.up.xyz);
     const vec3 origin = frame.eye.xyz;

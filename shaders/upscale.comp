@@ -13,9 +13,16 @@ layout(local_size_x = 8, local_size_y = 8) in;
 // Compile-time choices (a runtime branch costs its whole body on llvmpipe):
 layout(constant_id = 0) const bool kIdentity = false;  // image factor 1: one sample per pixel
 layout(constant_id = 1) const bool kBlend = false;     // the tile has edge-blend ramps
+// A refinement pass (common/refinement.hpp): the samples are the pixels of
+// one lattice (misc.z stride, misc.w offset); they replace those pixels of the
+// accumulated tile, and the tile shown is the accumulation.
+layout(constant_id = 2) const bool kInterleave = false;
+// Keep this frame's tile as the accumulation a refinement pass starts from.
+layout(constant_id = 3) const bool kSeed = false;
 
 layout(std430, set = 0, binding = BINDING_LOWRES) readonly buffer LowRes { vec4 lowres_colour[]; };
 layout(std430, set = 0, binding = BINDING_OUTPUT) writeonly buffer Output { uint output_rgba8[]; };
+layout(std430, set = 0, binding = BINDING_ACCUM) buffer Accumulation { uint accum_rgba8[]; };
 
 // Edge-blend ramp of one axis at pixel p of a tile `size` long, with ramps
 // `near` and `far` wide: neighbouring tiles' ramps sum to one at every pixel
@@ -32,9 +39,8 @@ vec4 fetch(ivec2 global_sample) {
   return lowres_colour[k.y * int(frame.lowres.z) + k.x];
 }
 
-void main() {
-  const uvec2 p = gl_GlobalInvocationID.xy;
-  if (p.x >= frame.tile.z || p.y >= frame.tile.w) return;
+// The tile's colour at pixel p from the low-resolution samples.
+vec4 frame_colour(uvec2 p) {
   vec4 c;
   if (kIdentity) {
     c = fetch(ivec2(frame.tile.xy + p));  // what the bilinear weights below give at factor 1
@@ -49,13 +55,38 @@ void main() {
     const vec4 bottom = mix(fetch(ivec2(k0.x, k1.y)), fetch(k1), w.x);
     c = mix(top, bottom, w.y);
   }
+  return c;
+}
+
+void main() {
+  const uvec2 p = gl_GlobalInvocationID.xy;
+  if (p.x >= frame.tile.z || p.y >= frame.tile.w) return;
   const uint index = p.y * frame.tile.z + p.x;
-  output_rgba8[index] = packUnorm4x8(vec4(c.rgb, 1.0));
+  vec3 rgb;
+  uint packed;
+  if (kInterleave) {
+    const uint stride = frame.misc.z;
+    const uvec2 offset = uvec2(frame.misc.w & 0xffffu, frame.misc.w >> 16u);
+    const uvec2 wall = frame.tile.xy + p;  // offset < stride, so wall + stride - offset > 0
+    if (all(equal((wall + stride - offset) % stride, uvec2(0u)))) {
+      rgb = fetch(ivec2((wall - offset) / stride)).rgb;
+      packed = packUnorm4x8(vec4(rgb, 1.0));
+      accum_rgba8[index] = packed;
+    } else {
+      packed = accum_rgba8[index];
+      rgb = unpackUnorm4x8(packed).rgb;
+    }
+  } else {
+    rgb = frame_colour(p).rgb;
+    packed = packUnorm4x8(vec4(rgb, 1.0));
+    if (kSeed) accum_rgba8[index] = packed;
+  }
+  output_rgba8[index] = packed;
   // With edge blending, a second copy follows the first: the ramped tile as
   // the projector shows it; the unramped one stays for the quality metrics.
   if (kBlend) {
     const float weight = ramp(p.x, frame.tile.z, frame.blend.x, frame.blend.y) *
                          ramp(p.y, frame.tile.w, frame.blend.z, frame.blend.w);
-    output_rgba8[frame.tile.z * frame.tile.w + index] = packUnorm4x8(vec4(c.rgb * weight, 1.0));
+    output_rgba8[frame.tile.z * frame.tile.w + index] = packUnorm4x8(vec4(rgb * weight, 1.0));
   }
 }

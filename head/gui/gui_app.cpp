@@ -208,6 +208,7 @@ class GuiApp {
   bool plot_visible_ = false;
   WallPlotControl wall_plot_;          // the plot on the wall: nodes, rectangle, opacity
   bool holding_budget_ = false;
+  bool refine_at_rest_ = true;  // the link starts with it on
   float budget_ms_ = 100.0f;           // the slowest node's time_ms to hold
   std::uint64_t wall_plot_frame_ = 0;  // the plot frame last sent to the wall's nodes
   bool wall_plot_sent_ = false;        // an overlay was sent this session (hiding must follow)
@@ -889,8 +890,21 @@ void GuiApp::hold_budget_panel() {
   if (ImGui::DragFloat("ms##budget", &budget_ms_, 1.0f, 1.0f, 10000.0f, "%.0f") && holding_budget_) {
     hold_budget(static_cast<double>(budget_ms_));
   }
+  if (ImGui::Checkbox("refine at rest", &refine_at_rest_)) link_->set_refine_at_rest(refine_at_rest_);
+  if (ImGui::IsItemHovered()) {
+    ImGui::SetTooltip("while the budget is held and nothing changes, each frame renders the reference's rays\n"
+                      "on one pixel lattice of a stride x stride interleave (each pass within the budget):\n"
+                      "after stride^2 passes the wall shows the reference image; any change drops back at once");
+  }
   if (const auto& st = link_->stats(); st.held_budget_ms) {
-    ImGui::TextDisabled("  held: sampleDist %.2f, imageFactor %.2f", st.held_sample_dist, st.held_image_factor);
+    if (st.refined) {
+      ImGui::TextDisabled("  refined: the wall shows the reference (idle until a change)");
+    } else if (st.refine_pass) {
+      ImGui::TextDisabled("  refining: pass %u of %u (stride %u)", st.refine_pass->pass + 1,
+                          st.refine_pass->stride * st.refine_pass->stride, st.refine_pass->stride);
+    } else {
+      ImGui::TextDisabled("  held: sampleDist %.2f, imageFactor %.2f", st.held_sample_dist, st.held_image_factor);
+    }
   }
 }
 

@@ -181,6 +181,10 @@ void node_panel(const WallLink& link) {
         ImGui::TextColored(ImVec4(1.0f, 0.35f, 0.35f, 1.0f), "LOST");
       } else if (n.slow) {
         ImGui::TextColored(ImVec4(1.0f, 0.7f, 0.2f, 1.0f), "slow");
+      } else if (n.refine_passes) {  // refinement at rest: the pass of its latest record
+        ImGui::TextColored(ImVec4(0.5f, 0.75f, 1.0f, 1.0f), "refine %llu/%llu",
+                           static_cast<unsigned long long>(*n.refine_pass + 1),
+                           static_cast<unsigned long long>(*n.refine_passes));
       } else {
         ImGui::TextColored(ImVec4(0.5f, 0.9f, 0.5f, 1.0f), "live");
       }

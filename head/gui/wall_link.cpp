@@ -85,6 +85,8 @@ void WallLink::on_record(const MetricRecord& r) {
       v.frame_ms = r.frame_ms;
       v.time_ms = r.time_ms;
       v.psnr = r.psnr;
+      v.refine_pass = r.refine_pass;
+      v.refine_passes = r.refine_passes;
       if (!r.device.empty()) v.device = r.device;
     }
   }
@@ -125,6 +127,7 @@ void WallLink::on_log(const std::string& node, const std::string& event) {
 }
 
 void WallLink::on_outcome(const FrameOutcome& out) {
+  if (control_) control_->frame_done(out.frame_id);
   const auto now = Clock::now();
   outcome_times_.push_back(now);
   while (outcome_times_.size() > 2 && now - outcome_times_.front() > std::chrono::seconds(2)) outcome_times_.pop_front();
@@ -193,8 +196,10 @@ void WallLink::run() {
       std::optional<std::optional<double>> budget;
       RenderParams wanted_params;
       bool capture = false;
+      bool refine_at_rest = true;
       {
         std::lock_guard lock(mutex_);
+        refine_at_rest = refine_at_rest_;
         budget = std::exchange(budget_pending_, std::nullopt);
         wanted_params = wanted_shared_.params;
         if (dirty_) {
@@ -223,11 +228,29 @@ void WallLink::run() {
           else on_log("head", c.error().message);
         }
       }
+      std::optional<protocol::RefinePass> refine;
+      bool refined = false;
       if (control_) {
-        // Every frame: the controller's setting on the user's parameters.
+        // Every frame: the controller's setting on the user's parameters, or
+        // at rest a refinement pass (RunControl::plan).
+        control_->set_refine(refine_at_rest);
         protocol::State next = state ? *state : session_->state();
-        next.params = control_->choose(wanted_params, *session_);
+        const auto plan =
+            control_->plan(wanted_params, next.camera, next.transfer_function, next.reference_params, *session_);
+        next.params = plan.params;
+        refine = plan.refine;
+        refined = plan.refined;
         state = next;
+      }
+      if (refined && !capture && !overlay) {
+        // Every pass of this rest is on the wall: nothing to ask until a change.
+        {
+          std::lock_guard lock(mutex_);
+          stats_shared_.refined = true;
+        }
+        session_->pump(kTurn);
+        refresh_nodes();
+        continue;
       }
       if (state) session_->set_state(*state);
       if (control_) control_->frame_asked(session_->next_frame_id());
@@ -235,9 +258,11 @@ void WallLink::run() {
         if (auto s = session_->set_overlay(overlay->first, overlay->second); !s) on_log("head", s.error().message);
       }
       if (capture) session_->command(protocol::CommandKind::CaptureReference);
-      const std::uint64_t id = session_->request_frame(protocol::ImageRequest::Preview, width);
+      const std::uint64_t id = session_->request_frame(protocol::ImageRequest::Preview, width, refine);
       std::lock_guard lock(mutex_);
       if (capture) reference_frame_shared_ = id;
+      stats_shared_.refine_pass = refine;
+      stats_shared_.refined = false;
       stats_shared_.held_budget_ms.reset();
       if (control_) {
         stats_shared_.held_budget_ms = held_budget_;
@@ -387,6 +412,11 @@ void WallLink::set_transfer_function(const TransferFunction& tf) {
   wanted_shared_.transfer_function = tf;
   dirty_ = true;
   ++pending_events_;
+}
+
+void WallLink::set_refine_at_rest(bool on) {
+  std::lock_guard lock(mutex_);
+  refine_at_rest_ = on;
 }
 
 Status WallLink::set_budget(std::optional<double> budget_ms) {

@@ -45,6 +45,8 @@ struct NodeView {
   double frame_ms = 0.0;                 // of its latest record
   std::optional<double> time_ms, psnr;   // of its latest record
   bool slow = false;  // latest frame_ms over 1.5x the median of the live nodes (and 5 ms more)
+  // Refinement at rest, of its latest record: pass refine_pass of refine_passes (empty: not refining).
+  std::optional<std::uint64_t> refine_pass, refine_passes;
 };
 
 struct WallStats {
@@ -61,6 +63,10 @@ struct WallStats {
   // Hold budget: the setting the controller chose for the last frame asked.
   std::optional<double> held_budget_ms;
   double held_sample_dist = 0.0, held_image_factor = 0.0;
+  // Refinement at rest (while a budget is held): the last pass asked, and
+  // whether every pass of this rest was rendered (the wall then idles).
+  std::optional<protocol::RefinePass> refine_pass;
+  bool refined = false;
 };
 
 // The wall preview as of the last update() (the picture itself: take_preview).
@@ -110,6 +116,9 @@ class WallLink {
   // imageFactor of every frame for the slowest node's time; nullopt: the
   // user's parameters again. An out-of-range budget is an error.
   Status set_budget(std::optional<double> budget_ms);
+  // While a budget is held and nothing changes, refine towards the reference
+  // (RunControl::plan); once refined, no frames are asked until a change.
+  void set_refine_at_rest(bool on);
   void clear_measurements();    // command clear: the nodes drop their references
   void set_paused(bool paused);
   void quit_nodes();
@@ -161,6 +170,7 @@ class WallLink {
   std::optional<std::pair<std::vector<std::string>, PlotOverlay>> overlay_pending_;
   std::optional<std::optional<double>> budget_pending_;  // a hold-budget change not yet taken
   std::optional<double> held_budget_;                    // the budget held (as the GUI set it)
+  bool refine_at_rest_ = true;                           // under the mutex; copied to control_ each turn
   std::unique_ptr<RunControl> control_;                  // wall thread only: while a budget is held
   bool paused_ = false, stop_ = false;
   std::uint32_t preview_width_ = 256;

@@ -166,8 +166,9 @@ nlohmann::json quality_json(const std::vector<MetricRecord>& records) {
 
 // request_frame + poll_frame that gives up when a stop signal arrives.
 std::optional<FrameOutcome> run_frame_unless_stopped(WallSession& session, protocol::ImageRequest want,
-                                                     std::uint32_t preview_width) {
-  session.request_frame(want, preview_width);
+                                                     std::uint32_t preview_width,
+                                                     std::optional<protocol::RefinePass> refine = std::nullopt) {
+  session.request_frame(want, preview_width, refine);
   while (StopSignals::caught() == 0) {
     if (auto out = session.poll_frame(milliseconds(100))) return out;
   }
@@ -397,8 +398,16 @@ class BatchRun {
   bool run_frame(const SessionStep& step, std::uint32_t f, const Camera& camera, const RenderParams& params) {
     protocol::State next = session_->state();
     next.camera = camera;
-    // Under a budget the controller sets the knobs it controls.
-    next.params = control_ ? control_->choose(params, *session_) : params;
+    // Under a budget the controller sets the knobs it controls; at rest,
+    // with refine_at_rest, the frame is a refinement pass instead.
+    std::optional<protocol::RefinePass> refine;
+    if (control_) {
+      const auto plan = control_->plan(params, camera, next.transfer_function, next.reference_params, *session_);
+      next.params = plan.params;
+      refine = plan.refine;
+    } else {
+      next.params = params;
+    }
     session_->set_state(next);
     if ((f == 0 && step.capture_reference) || step.reference_every_frame) {
       session_->command(protocol::CommandKind::CaptureReference);
@@ -410,8 +419,9 @@ class BatchRun {
     const auto want = last ? protocol::ImageRequest::Full
                            : preview > 0 ? protocol::ImageRequest::Preview : protocol::ImageRequest::None;
     send_plot();
-    const auto out = run_frame_unless_stopped(*session_, want, preview > 0 ? preview : 256);
+    const auto out = run_frame_unless_stopped(*session_, want, preview > 0 ? preview : 256, refine);
     if (!out) return false;
+    if (control_) control_->frame_done(out->frame_id);
     ++current_->frames_rendered;
     current_->lock_overhead_ms.push_back(out->lock_overhead_ms);
     current_->wall_time_ms.push_back(out->slowest_node_ms);
@@ -478,6 +488,7 @@ class BatchRun {
     summary["lock_overhead_ms"] = {{"median", median(all_overhead)}, {"p99", percentile(all_overhead, 99.0)}};
     summary["prediction_error"] = prediction_json(all_prediction_errors());
     summary["control"] = control_ ? control_->summary_json() : nlohmann::json(nullptr);
+    summary["refinement"] = control_ ? control_->refine_json() : nlohmann::json(nullptr);
     for (const auto& n : session_->nodes()) {
       summary["nodes"].push_back({{"id", n.id},
                                   {"live", n.live},
@@ -526,6 +537,7 @@ class BatchRun {
                   e.size(), 100.0 * median(e), 100.0 * percentile(e, 90.0));
     }
     if (control_) std::printf("%s\n", control_->summary_line().c_str());
+    if (control_ && !control_->refine_line().empty()) std::printf("%s\n", control_->refine_line().c_str());
     if (stop_signal_ != 0) {
       std::printf("stopped by %s after %llu of %llu frames\n", stop_signal_ == SIGINT ? "SIGINT" : "SIGTERM",
                   static_cast<unsigned long long>(last_frame_), static_cast<unsigned long long>(total_frames_));

@@ -28,7 +28,9 @@ Result<std::unique_ptr<RunControl>> RunControl::create(const SessionScript& scri
   options.reference_sample_dist = script.reference_params.sample_dist;
   if (auto s = validate(options); !s) return s.error();
   auto controller = make_controller(*parse_controller_kind(name), options);
-  return std::unique_ptr<RunControl>(new RunControl(wall, std::move(controller), budget, script.controller_toggles));
+  auto control = std::unique_ptr<RunControl>(new RunControl(wall, std::move(controller), budget, script.controller_toggles));
+  control->set_refine(script.refine_at_rest);
+  return control;
 }
 
 RunControl::RunControl(const WallConfig& wall, std::unique_ptr<BudgetController> controller,
@@ -61,12 +63,74 @@ RenderParams RunControl::choose(const RenderParams& params, const WallSession& s
   return controller_->choose({params, *budget_, predict});
 }
 
+RunControl::FramePlan RunControl::plan(const RenderParams& params, const Camera& camera, const TransferFunction& tf,
+                                       const RenderParams& reference, const WallSession& session) {
+  const Wanted wanted{params.to_json(), camera.to_json(), tf.to_json()};
+  const bool at_rest = last_wanted_ && *last_wanted_ == wanted && last_controlled_frame_.has_value();
+  last_wanted_ = wanted;
+  pending_is_pass_ = false;
+  // Refinement renders the reference's rays; an image factor other than 1
+  // has no lattice of them.
+  if (!budget_ || !refine_enabled_ || !at_rest || reference.image_factor != 1.0) {
+    pass_.reset();
+    last_chosen_ = choose(params, session);
+    return {last_chosen_, std::nullopt, false};
+  }
+  FramePlan out{last_chosen_, std::nullopt, false};
+  if (!pass_) {
+    // A new rest: the smallest stride whose pass is predicted within 0.9 x
+    // the budget on the slowest node (8 when none is, or without predictions).
+    std::uint32_t stride = protocol::kMaxRefineStride;
+    for (std::uint32_t s = 1; s <= protocol::kMaxRefineStride; ++s) {
+      RenderParams p = reference;
+      p.image_factor = s;
+      double slowest = 0.0;
+      bool known = true;
+      for (std::size_t i = 0; i < wall_.nodes.size() && known; ++i) {
+        if (!session.nodes()[i].live) continue;
+        const CostModel* model = session.cost_model(wall_.nodes[i].id);
+        const auto t = model != nullptr ? model->predict(p, tile_view(wall_, i)) : std::nullopt;
+        known = t.has_value();
+        if (t) slowest = std::max(slowest, t->ms);
+      }
+      if (known && slowest <= 0.9 * *budget_) {
+        stride = s;
+        break;
+      }
+    }
+    rests_.push_back({Clock::now(), stride, last_controlled_frame_, {}, *budget_});
+    pass_ = protocol::RefinePass{0, stride};
+  } else {
+    const std::uint32_t passes = pass_->stride * pass_->stride;
+    out.refined = rests_.back().frames.size() >= passes;
+    pass_->pass = (pass_->pass + 1) % passes;  // after the last, again from the first: the image stays the reference
+  }
+  out.refine = pass_;
+  pending_is_pass_ = true;
+  return out;
+}
+
 void RunControl::frame_asked(std::uint64_t frame_id) {
-  if (budget_) asked_[frame_id] = {*budget_, step_};
+  if (pending_is_pass_) {
+    rests_.back().frames.push_back(frame_id);
+    pass_rest_[frame_id] = rests_.size() - 1;
+    pending_is_pass_ = false;
+    return;
+  }
+  if (budget_) {
+    asked_[frame_id] = {*budget_, step_};
+    last_controlled_frame_ = frame_id;
+  }
+}
+
+void RunControl::frame_done(std::uint64_t frame_id) {
+  if (pass_rest_.count(frame_id) != 0) done_at_[frame_id] = Clock::now();
 }
 
 void RunControl::observe(const MetricRecord& record) {
-  controller_->observe(record);
+  // A pass's record describes the accumulated tile, not a setting the
+  // controller could choose: it must not learn from it.
+  if (!record.refine_pass) controller_->observe(record);
   all_.add(record);
 }
 
@@ -113,6 +177,77 @@ nlohmann::json RunControl::summary_json() const {
   j["frames_asked"] = asked_.size();  // frames with a record missing are left out of the rest
   j["time"] = "slowest node's time_ms (frame_ms without GPU timestamps)";
   return j;
+}
+
+nlohmann::json RunControl::refine_json() const {
+  if (rests_.empty()) return nullptr;
+  std::map<std::uint64_t, WallFrame> frames;
+  for (const auto& f : all_.complete_frames()) frames[f.frame_id] = f;
+  nlohmann::json out = nlohmann::json::array();
+  for (const Rest& rest : rests_) {
+    nlohmann::json passes = nlohmann::json::array();
+    std::size_t within = 0, measured = 0;
+    std::optional<double> to_099, to_0999, to_last;
+    const std::size_t total = std::size_t{rest.stride} * rest.stride;
+    for (std::size_t k = 0; k < rest.frames.size(); ++k) {
+      const std::uint64_t id = rest.frames[k];
+      const auto f = frames.find(id);
+      const auto done = done_at_.find(id);
+      const std::optional<double> since =
+          done != done_at_.end()
+              ? std::optional<double>(std::chrono::duration<double, std::milli>(done->second - rest.start).count())
+              : std::nullopt;
+      nlohmann::json pass = {{"frame_id", id}, {"pass", k % total}, {"ms_since_rest", since ? nlohmann::json(*since) : nlohmann::json(nullptr)}};
+      if (f != frames.end()) {
+        ++measured;
+        if (f->second.slowest_ms <= 1.15 * rest.budget_ms) ++within;
+        pass["slowest_ms"] = f->second.slowest_ms;
+        pass["mssim"] = f->second.mssim ? nlohmann::json(*f->second.mssim) : nlohmann::json(nullptr);
+        if (since && f->second.mssim) {
+          if (*f->second.mssim >= 0.99 && !to_099) to_099 = since;
+          if (*f->second.mssim >= 0.999 && !to_0999) to_0999 = since;
+        }
+      }
+      if (k + 1 == total && since) to_last = since;
+      passes.push_back(std::move(pass));
+    }
+    std::optional<double> seed_mssim;
+    if (rest.frame_before) {
+      if (const auto f = frames.find(*rest.frame_before); f != frames.end()) seed_mssim = f->second.mssim;
+    }
+    const auto opt = [](const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); };
+    out.push_back({{"stride", rest.stride},
+                   {"passes", total},
+                   {"frames", rest.frames.size()},
+                   {"budget_ms", rest.budget_ms},
+                   {"passes_measured", measured},
+                   {"passes_within_budget", within},  // slowest node <= 1.15 x the budget
+                   {"mssim_before", opt(seed_mssim)},
+                   {"ms_to_mssim_0_99", opt(to_099)},
+                   {"ms_to_mssim_0_999", opt(to_0999)},
+                   {"ms_to_reference", opt(to_last)},  // the last pass done: every pixel the reference's
+                   {"pass_list", std::move(passes)}});
+  }
+  return out;
+}
+
+std::string RunControl::refine_line() const {
+  const nlohmann::json j = refine_json();
+  if (j.is_null()) return {};
+  std::string line;
+  for (const auto& r : j) {
+    const auto ms = [&r](const char* key) {
+      return r[key].is_null() ? std::string("n/a") : std::to_string(static_cast<long>(r[key].get<double>())) + " ms";
+    };
+    char buf[256];
+    std::snprintf(buf, sizeof buf, "refinement at rest: stride %u (%u passes), %zu frames, %zu of %zu within the budget; ",
+                  r["stride"].get<unsigned>(), r["passes"].get<unsigned>(), r["frames"].get<std::size_t>(),
+                  r["passes_within_budget"].get<std::size_t>(), r["passes_measured"].get<std::size_t>());
+    line += buf + std::string("MS-SSIM >= 0.99 after ") + ms("ms_to_mssim_0_99") + ", >= 0.999 after " +
+            ms("ms_to_mssim_0_999") + ", the reference after " + ms("ms_to_reference") + "\n";
+  }
+  if (!line.empty()) line.pop_back();
+  return line;
 }
 
 std::string RunControl::summary_line() const {

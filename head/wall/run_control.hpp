@@ -4,6 +4,7 @@
 // the predictions it gets from the session's per-node cost models, and what
 // the summary reports per step and overall: frames within ±15 % of the
 // budget, mean MS-SSIM, setting switches (common/budget_controller.hpp).
+#include <chrono>
 #include <cstdint>
 #include <map>
 #include <memory>
@@ -34,9 +35,31 @@ class RunControl {
   // The params of the next frame: `params` with the controller's setting
   // while a budget holds, `params` itself otherwise.
   RenderParams choose(const RenderParams& params, const WallSession& session);
-  // The frame just asked (after choose): counted under the current budget.
+  // Refinement at rest (issue 15.3, common/refinement.hpp): while a budget
+  // holds and the user's params, camera and transfer function stay as they
+  // were for the frame before, each frame is a refinement pass of the
+  // reference params instead of a controlled frame; any change drops back to
+  // the controller's setting at once. The stride is the smallest whose pass
+  // the cost models predict within 0.9 x the budget on the slowest node.
+  void set_refine(bool on) { refine_enabled_ = on; }
+  bool refine_enabled() const { return refine_enabled_; }
+  struct FramePlan {
+    RenderParams params;                         // the state's params for the frame
+    std::optional<protocol::RefinePass> refine;  // a refinement pass, or a frame of params
+    bool refined = false;                        // every pass of this rest was asked before
+  };
+  FramePlan plan(const RenderParams& params, const Camera& camera, const TransferFunction& tf,
+                 const RenderParams& reference, const WallSession& session);
+  // The frame just asked (after choose or plan): counted under the current budget.
   void frame_asked(std::uint64_t frame_id);
+  // The frame's outcome arrived (every node done): when, for the refinement's times.
+  void frame_done(std::uint64_t frame_id);
   void observe(const MetricRecord& record);
+  // The refinement summary: per rest, stride, passes, passes within the
+  // budget, MS-SSIM after each pass, the time from the rest's start to
+  // MS-SSIM >= 0.99, >= 0.999 and to the last pass; null without a rest.
+  nlohmann::json refine_json() const;
+  std::string refine_line() const;  // empty without a rest
 
   nlohmann::json step_json(std::size_t index) const;  // null for a step without budget
   nlohmann::json summary_json() const;
@@ -59,6 +82,29 @@ class RunControl {
   };
   std::map<std::uint64_t, Asked> asked_;  // controlled frames
   WallFrameTracker all_;                  // every record, for the summary
+
+  using Clock = std::chrono::steady_clock;
+  bool refine_enabled_ = false;
+  struct Rest {
+    Clock::time_point start;       // when its first pass was asked
+    std::uint32_t stride = 1;
+    std::optional<std::uint64_t> frame_before;  // the controlled frame it refines
+    std::vector<std::uint64_t> frames;           // its passes, in order
+    double budget_ms = 0.0;
+  };
+  std::vector<Rest> rests_;
+  std::optional<protocol::RefinePass> pass_;  // the last pass asked while resting
+  std::uint64_t pending_pass_frame_ = 0;      // set by plan, taken by frame_asked
+  bool pending_is_pass_ = false;
+  struct Wanted {
+    nlohmann::json params, camera, tf;
+    bool operator==(const Wanted&) const = default;
+  };
+  std::optional<Wanted> last_wanted_;
+  std::optional<std::uint64_t> last_controlled_frame_;
+  RenderParams last_chosen_;
+  std::map<std::uint64_t, Clock::time_point> done_at_;
+  std::map<std::uint64_t, std::size_t> pass_rest_;  // frame -> rest index
 };
 
 }  // namespace voltune

@@ -279,13 +279,19 @@ namespace {
 
 // Why a record does not describe what frame `state` asked of tile `view`
 // ("" when it does). JSON forms compare exactly: doubles survive the trip.
-std::string record_mismatch(const MetricRecord& r, const protocol::State& state, const TileView& view) {
+std::string record_mismatch(const MetricRecord& r, const protocol::State& state, const TileView& view,
+                            const std::optional<protocol::RefinePass>& refine) {
+  const std::optional<std::uint64_t> pass = refine ? std::optional<std::uint64_t>(refine->pass) : std::nullopt;
+  const std::optional<std::uint64_t> passes =
+      refine ? std::optional<std::uint64_t>(std::uint64_t{refine->stride} * refine->stride) : std::nullopt;
+  if (r.refine_pass != pass || r.refine_passes != passes) return "a refinement pass other than the one asked";
+  const RenderParams& asked = refine ? state.reference_params : state.params;
   if (r.volume != state.volume) return "volume '" + r.volume + "', asked '" + state.volume + "'";
   if (r.transfer_function != state.transfer_function.name) {
     return "transfer function '" + r.transfer_function + "', asked '" + state.transfer_function.name + "'";
   }
-  if (r.params.to_json() != state.params.to_json()) return "params " + r.params.to_json().dump() + ", asked " +
-                                                            state.params.to_json().dump();
+  if (r.params.to_json() != asked.to_json()) return "params " + r.params.to_json().dump() + ", asked " +
+                                                    asked.to_json().dump();
   if (r.camera.to_json() != state.camera.to_json()) return "a camera other than the one asked";
   if (r.view.wall_width != view.wall_width || r.view.wall_height != view.wall_height || !(r.view.tile == view.tile)) {
     return "a tile other than this node's";
@@ -306,7 +312,7 @@ void WallSession::on_record(NodeState& node, const protocol::Record& m) {
     refuse(&node, false, "a second record for " + frame_text(m.frame_id));
     return;
   }
-  if (const std::string why = record_mismatch(m.record, *f->state, tile_view(wall_, index_of(node))); !why.empty()) {
+  if (const std::string why = record_mismatch(m.record, *f->state, tile_view(wall_, index_of(node)), f->refine); !why.empty()) {
     refuse(&node, false, "the record of " + frame_text(m.frame_id) + " says " + why);
     return;
   }
@@ -319,7 +325,9 @@ void WallSession::on_record(NodeState& node, const protocol::Record& m) {
   MetricRecord record = m.record;
   const auto predicted = f->predicted_ms.find(node.id);
   record.predicted_ms = predicted != f->predicted_ms.end() ? std::optional<double>(predicted->second) : std::nullopt;
-  (void)cost_models_[node.id].observe(record);
+  // A pass renders a fraction of the tile at settings the model's counts do
+  // not describe (no margin, a lattice): it learns from the state's frames only.
+  if (!f->refine) (void)cost_models_[node.id].observe(record);
   if (sinks_.record) sinks_.record(record);
 }
 
@@ -525,7 +533,8 @@ void WallSession::pump(milliseconds duration) {
   }
 }
 
-std::uint64_t WallSession::request_frame(protocol::ImageRequest want_image, std::uint32_t preview_width) {
+std::uint64_t WallSession::request_frame(protocol::ImageRequest want_image, std::uint32_t preview_width,
+                                         std::optional<protocol::RefinePass> refine) {
   assert(!pending_);
   PendingFrame p;
   p.outcome.frame_id = next_frame_++;
@@ -541,19 +550,20 @@ std::uint64_t WallSession::request_frame(protocol::ImageRequest want_image, std:
   asked.state = state_;
   asked.want_image = want_image;
   asked.preview_width = std::clamp(preview_width, 1u, protocol::kMaxPreviewWidth);
+  asked.refine = refine;
   for (auto& n : nodes_) {
     if (!n.live) continue;
     n.last_seen = std::max(n.last_seen, p.published);
     n.last_frame_asked = p.outcome.frame_id;
     asked.asked.insert(n.id);
-    if (const auto model = cost_models_.find(n.id); model != cost_models_.end()) {
+    if (const auto model = cost_models_.find(n.id); model != cost_models_.end() && !refine) {
       if (auto predicted = model->second.predict(state_->params, tile_view(wall_, index_of(n)))) {
         asked.predicted_ms[n.id] = predicted->ms;
       }
     }
   }
   publish(std::string(protocol::kTopicAll), protocol::Frame{session_id_, p.outcome.frame_id, state_->state_seq,
-                                                           want_image, asked.preview_width});
+                                                           want_image, asked.preview_width, refine});
   asked_.emplace(p.outcome.frame_id, std::move(asked));
   pending_ = std::move(p);
   return pending_->outcome.frame_id;
@@ -639,7 +649,7 @@ void WallSession::resend_frame_if_missed() {
     if (n.last_resend < published) log(n.id, "re-sending " + frame_text(frame_id));
     n.last_resend = now;
     publish(n.id, *f.state);
-    publish(n.id, protocol::Frame{session_id_, frame_id, f.state->state_seq, f.want_image, f.preview_width});
+    publish(n.id, protocol::Frame{session_id_, frame_id, f.state->state_seq, f.want_image, f.preview_width, f.refine});
   }
 }
 

@@ -103,8 +103,13 @@ class WallSession {
   // and no longer waited for (after a state change that loads a volume the
   // limit is 120 s: loading is slow); a node that answers neither way within
   // timeouts.frame_ms has failed the frame.
+  // `refine`: a refinement pass at rest (protocol::RefinePass): the nodes
+  // render the state's reference_params on one pixel lattice into the tile
+  // they showed last; its records are checked against those params and carry
+  // the pass, and the cost models do not learn from them.
   std::uint64_t request_frame(protocol::ImageRequest want_image = protocol::ImageRequest::None,
-                              std::uint32_t preview_width = 256);
+                              std::uint32_t preview_width = 256,
+                              std::optional<protocol::RefinePass> refine = std::nullopt);
   std::optional<FrameOutcome> poll_frame(std::chrono::milliseconds timeout);
   bool frame_pending() const { return pending_.has_value(); }
   // request_frame + poll_frame until done.
@@ -152,6 +157,7 @@ class WallSession {
     std::shared_ptr<const protocol::State> state;
     protocol::ImageRequest want_image = protocol::ImageRequest::None;
     std::uint32_t preview_width = 256;
+    std::optional<protocol::RefinePass> refine;  // a refinement pass (its records carry it)
     std::set<std::string> asked, done, failed, recorded, imaged;
     std::map<std::string, double> predicted_ms;  // node -> the cost model's time for this frame, when it had one
     bool complete() const;

@@ -73,6 +73,10 @@ Status read_controller(const nlohmann::json& j, SessionScript& script, const std
     script.controller = j["controller"].get<std::string>();
     if (auto s = check_controller_name(script.controller, what + ".controller"); !s) return s;
   }
+  if (j.contains("refine_at_rest")) {
+    if (!j["refine_at_rest"].is_boolean()) return make_error(what + ".refine_at_rest: must be true or false");
+    script.refine_at_rest = j["refine_at_rest"].get<bool>();
+  }
   if (j.contains("controller_toggles")) {
     const auto& t = j["controller_toggles"];
     if (!t.is_array()) return make_error(what + ".controller_toggles: must be an array of toggle names");
@@ -166,7 +170,7 @@ Result<SessionScript> session_script_from_json(const nlohmann::json& j, const st
   if (!j.is_object()) return make_error(what + ": a session script is a JSON object");
   if (auto s = check_keys(j, {"volume", "transfer_function", "camera", "params", "reference_params",
                                "preview_width", "wall_image", "steps", "description", "budget_ms", "controller",
-                               "controller_toggles", "plot_on", "plot_rect", "plot_opacity"}, what); !s) {
+                               "controller_toggles", "refine_at_rest", "plot_on", "plot_rect", "plot_opacity"}, what); !s) {
     return s.error();
   }
   if (j.contains("description") && !j["description"].is_string()) {

@@ -66,6 +66,9 @@ struct SessionScript {
   std::optional<double> budget_ms;     // the frame budget from the first step on (none: no controller)
   std::string controller = "voltune";  // one of kControllerNames (common/budget_controller.hpp)
   std::vector<std::string> controller_toggles;
+  // Under a budget, frames whose camera, params and TF equal the frame
+  // before's refine towards the reference (head/wall/run_control.hpp).
+  bool refine_at_rest = false;
   std::vector<std::string> plot_on;        // node ids that draw the plot from the first step on
   std::optional<PlotRectSpec> plot_rect;
   double plot_opacity = 0.85;

@@ -73,6 +73,8 @@ MetricRecord full_record() {
   r.time_ms_min = 11.0;
   r.time_ms_max = 13.75;
   r.predicted_ms = 11.5;
+  r.refine_pass = 3;
+  r.refine_passes = 16;
   return r;
 }
 
@@ -157,6 +159,8 @@ void check_same(const MetricRecord& a, const MetricRecord& b) {
   CHECK(a.time_ms_min == b.time_ms_min);
   CHECK(a.time_ms_max == b.time_ms_max);
   CHECK(a.predicted_ms == b.predicted_ms);
+  CHECK(a.refine_pass == b.refine_pass);
+  CHECK(a.refine_passes == b.refine_passes);
 }
 
 // The error message of reading `j`, or "" when it reads.
@@ -190,7 +194,7 @@ TEST_CASE("A minimal metric record writes nulls and reads them as absent", "[com
   for (const char* key : {"gpu_start_ns", "gpu_end_ns", "time_ms", "upscale_ms", "util", "rays", "samples",
                           "non_empty", "ert_rays", "ert_percent", "td", "iterations", "psnr", "mssim", "ssim",
                           "mssim_scales", "reference_ms", "frame_ms_min", "frame_ms_max", "time_ms_min",
-                          "time_ms_max", "predicted_ms"}) {
+                          "time_ms_max", "predicted_ms", "refine_pass", "refine_passes"}) {
     INFO(key);
     REQUIRE(j.contains(key));
     CHECK(j[key].is_null());
@@ -207,7 +211,7 @@ TEST_CASE("The metric record JSON has exactly the documented keys", "[common.rec
       "tile", "lowres", "params", "time_ms", "upscale_ms", "frame_ms", "breakdown", "util", "util_source",
       "rays", "samples", "non_empty", "ert_rays", "ert_percent", "td", "iterations", "psnr", "mssim", "ssim",
       "mssim_scales", "reference", "reference_ms", "frames", "frame_ms_min", "frame_ms_max", "time_ms_min",
-      "time_ms_max", "predicted_ms"};
+      "time_ms_max", "predicted_ms", "refine_pass", "refine_passes"};
   const json j = to_json(full_record());
   std::set<std::string> keys;
   for (const auto& item : j.items()) keys.insert(item.key());
@@ -405,4 +409,28 @@ TEST_CASE("The lever parameters round-trip, and records from before them read as
   const auto bad = metric_record_from_json(old, "old.jsonl:1");
   REQUIRE_FALSE(bad.ok());
   CHECK_THAT(bad.error().message, Catch::Contains("params.gradients"));
+}
+
+TEST_CASE("refine_pass and refine_passes: both or neither, the pass below the count", "[common.record]") {
+  json j = to_json(full_record());
+  j.erase("refine_pass");
+  j.erase("refine_passes");  // a record written before the fields existed
+  const auto old = metric_record_from_json(j, "src:1");
+  REQUIRE(old.ok());
+  CHECK_FALSE(old->refine_pass.has_value());
+  CHECK(error_of(with(full_record(), json::json_pointer("/refine_pass"), 16)).find("refine_pass") != std::string::npos);
+  CHECK(error_of(with(full_record(), json::json_pointer("/refine_passes"), nullptr)).find("refine_pass") !=
+        std::string::npos);
+  MetricRecord wire;
+  wire.frame_id = 1;
+  wire.view = {240, 410, {0, 0, 240, 410}};
+  wire.lowres = low_res_grid(wire.view, 1.0);
+  wire.refine_pass = 63;
+  wire.refine_passes = 64;
+  CHECK(check_wire_ranges(wire).ok());
+  wire.refine_passes = 81;
+  wire.refine_pass = 3;
+  const auto s = check_wire_ranges(wire);
+  REQUIRE_FALSE(s.ok());
+  CHECK(s.error().message.find("refine_passes <= 64") != std::string::npos);
 }

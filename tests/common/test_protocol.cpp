@@ -60,7 +60,8 @@ std::vector<AnyMessage> samples() {
           FrameFailed{"left", "1234-abcd", 8, 17, "volume 'x.nrrd' is outside the data folders"},
           rgba,
           png,
-          ErrorReport{"right", "device lost"}};
+          ErrorReport{"right", "device lost"},
+          Frame{"1234-abcd", 8, 17, ImageRequest::Preview, 128, RefinePass{5, 3}}};
 }
 
 ProtocolError error_of(std::string_view bytes, Channel channel = Channel::Any) {
@@ -169,6 +170,11 @@ TEST_CASE("Malformed messages are rejected with origin, type and field", "[commo
       {"preview_width too large", [](json& j) { j["body"]["preview_width"] = 8193; }, "body.preview_width: 8193"},
       {"want_image unknown", [](json& j) { j["body"]["want_image"] = "some"; }, "body.want_image: 'some' is not one of"},
       {"want_image a bool", [](json& j) { j["body"]["want_image"] = true; }, "body.want_image: must be a string"},
+      {"refine stride 9", [](json& j) { j["body"]["refine"] = {{"pass", 0}, {"stride", 9}}; }, "body.refine.stride: 9 is out of range [1, 8]"},
+      {"refine pass past the last", [](json& j) { j["body"]["refine"] = {{"pass", 9}, {"stride", 3}}; }, "body.refine.pass: 9 is out of range [0, 8]"},
+      {"refine without pass", [](json& j) { j["body"]["refine"] = {{"stride", 3}}; }, "body.refine.pass: missing"},
+      {"refine unknown key", [](json& j) { j["body"]["refine"] = {{"pass", 0}, {"stride", 2}, {"x", 1}}; }, "body.refine.x: unknown key"},
+      {"refine a number", [](json& j) { j["body"]["refine"] = 3; }, "body.refine: must be a JSON object"},
   };
   for (const auto& c : cases) {
     json j = frame_json();

@@ -40,6 +40,8 @@ nlohmann::json with_later_params(nlohmann::json j) {
   }
   // Fields added to the record since: written as null when absent.
   if (!j.contains("predicted_ms")) j["predicted_ms"] = nullptr;
+  if (!j.contains("refine_pass")) j["refine_pass"] = nullptr;
+  if (!j.contains("refine_passes")) j["refine_passes"] = nullptr;
   return j;
 }
 
@@ -94,8 +96,8 @@ TEST_CASE("Record v1 files export to the CSV they exported to then", "[common.re
   REQUIRE(read.ok());
   const std::string out = (std::filesystem::temp_directory_path() / "voltune_fixture.csv").string();
   REQUIRE(write_csv(out, read->records).ok());
-  check_v1_prefix(slurp(out), slurp(kFixtures + "/wall-session.csv"), ",params.opacityTable,params.preintegrated,predicted_ms");
-  // the v1 frames' opacityTable, preintegrated, and no prediction
-  CHECK(slurp(out).find(",false,false,\n") != std::string::npos);
+  check_v1_prefix(slurp(out), slurp(kFixtures + "/wall-session.csv"), ",params.opacityTable,params.preintegrated,predicted_ms,refine_pass,refine_passes");
+  // the v1 frames' opacityTable, preintegrated, and no prediction or refinement pass
+  CHECK(slurp(out).find(",false,false,,,\n") != std::string::npos);
   std::filesystem::remove(out);
 }

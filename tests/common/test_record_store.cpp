@@ -77,6 +77,8 @@ MetricRecord populated() {
   r.time_ms_min = 1.0;
   r.time_ms_max = 2.0;
   r.predicted_ms = 13.5;
+  r.refine_pass = 2;
+  r.refine_passes = 9;
   return r;
 }
 
@@ -254,10 +256,12 @@ TEST_CASE("CSV columns cover every field once", "[common.record]") {
   // v1's columns end with time_ms_max; parameters added since follow it.
   const auto v1_end = std::find(columns.begin(), columns.end(), "time_ms_max");
   REQUIRE(v1_end != columns.end());
-  // Then the parameters added since, then predicted_ms (the last field added).
-  CHECK(std::all_of(v1_end + 1, columns.end() - 1, [](const std::string& c) { return c.rfind("params.", 0) == 0; }));
-  CHECK(columns.end()[-2] == "params.preintegrated");
-  CHECK(columns.back() == "predicted_ms");
+  // Then the parameters added since, then predicted_ms, refine_pass, refine_passes (the last fields added).
+  CHECK(std::all_of(v1_end + 1, columns.end() - 3, [](const std::string& c) { return c.rfind("params.", 0) == 0; }));
+  CHECK(columns.end()[-4] == "params.preintegrated");
+  CHECK(columns.end()[-3] == "predicted_ms");
+  CHECK(columns.end()[-2] == "refine_pass");
+  CHECK(columns.back() == "refine_passes");
   // One column per leaf of the JSON, less the constant clock; the notes are one cell.
   json flat = to_json(populated());
   flat.erase("clock");

@@ -1,0 +1,31 @@
+#pragma once
+// Refinement at rest (issue 15.3): while the camera and parameters stay, the
+// wall renders the reference params on one lattice of a stride x stride
+// pixel interleave per frame, into the tile it showed last. After stride^2
+// passes every pixel has its reference ray: the tile equals the reference
+// image, at about the cost of rendering it once, and no pass costs more than
+// 1/stride^2 of it. The lattices go in an order that spreads each pass's
+// pixels over the holes the earlier ones left (farthest point first on the
+// torus of offsets), so the partial images refine evenly.
+#include <cstdint>
+#include <utility>
+
+#include "common/camera.hpp"
+
+namespace voltune {
+
+struct LatticeOffset {
+  std::uint32_t x = 0, y = 0;  // pixel offset of the pass's lattice, 0 .. stride - 1
+  bool operator==(const LatticeOffset&) const = default;
+};
+
+// The lattice of pass `pass` (0 .. stride^2 - 1) of a stride (1 .. 8)
+// interleave; pass 0 is (0, 0). Every offset appears exactly once.
+LatticeOffset refine_offset(std::uint32_t stride, std::uint32_t pass);
+
+// The samples a pass renders for `view`'s tile: sample k is wall pixel
+// k * stride + offset, and the tile's lattice pixels are exactly the grid's
+// samples (no margin: nothing interpolates between them).
+LowResGrid lattice_grid(const TileView& view, std::uint32_t stride, LatticeOffset offset);
+
+}  // namespace voltune
