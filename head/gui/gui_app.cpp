@@ -381,6 +381,10 @@ void GuiApp::apply_script() {
     }
     if (a.node_bands) extras_.bands = *a.node_bands;
     if (a.wall_plot) apply_wall_plot(*a.wall_plot);
+    if (a.refine_at_rest) {
+      refine_at_rest_ = *a.refine_at_rest;
+      link_->set_refine_at_rest(refine_at_rest_);
+    }
     if (a.hold_budget) hold_budget(**a.hold_budget > 0.0 ? std::optional<double>(**a.hold_budget) : std::nullopt);
     if (a.colour) {
       model_.set_colour_mode(*a.colour == "chronological" ? pcp::ColourMode::Chronological : pcp::ColourMode::ByNode);
@@ -785,6 +789,7 @@ nlohmann::json GuiApp::final_stats(const GuiRenderer& renderer) const {
   stats["imgui_triangles_last_frame"] = ImGui::GetIO().MetricsRenderIndices / 3;
   stats["wall_plot"] = {{"sent", wall_plot_sends_}, {"last", wall_plot_last_}};
   stats["hold_budget"] = holding_budget_ ? nlohmann::json(budget_ms_) : nlohmann::json(nullptr);
+  stats["refine_at_rest"] = refine_at_rest_;
   stats["plot_scale"] = {{"rows", model_.lines().size()}, {"density", pcp_view_.density_shown()},
                          {"batched_releases", batch_.releases}, {"last_refresh_ms", batch_.last_refresh_ms},
                          {"density_bin_ms_last", pcp_view_.density().last_bin_ms()},

@@ -53,5 +53,5 @@ TEST_CASE("The specialization-constant lists match the shaders' declarations", "
   REQUIRE(v.size() == std::size(kRaycastConstants));
   CHECK(v[5] == 0u);
   CHECK(v[9] == 1u);
-  CHECK(spec_ids(kUpscaleConstants) == std::vector<std::uint32_t>{0, 1});
+  CHECK(spec_ids(kUpscaleConstants) == std::vector<std::uint32_t>{0, 1, 2, 3});
 }

@@ -3,8 +3,10 @@
 # gui --demo` on the local five-node wall under Xvfb; a GUI script holds a
 # budget far below what the user's setting costs, then lets go. Checks: while
 # held, the records carry a coarser setting than the user's (the controller
-# chose it), frame times come down, and after letting go the records carry
-# the user's setting again. Usage: hold_budget_test.sh HEAD DISPLAY SRC
+# chose it), frame times come down; then, still held, "refine at rest" on:
+# the wall at rest refines (records of refinement passes, pass after pass,
+# issue 15.3); after letting go the records carry the user's setting again.
+# Usage: hold_budget_test.sh HEAD DISPLAY SRC
 set -euo pipefail
 head_bin=$1
 display_bin=$2
@@ -13,14 +15,15 @@ src=$3
 . "$src/tests/gui/gui_test_setup.sh"
 gui_test_setup gui.hold_budget "$src"
 cat > "$work/script.json" <<JSON
-[{"frame": 0, "params": {"sampleDist": 0.5, "imageFactor": 1}, "history": 60},
+[{"frame": 0, "params": {"sampleDist": 0.5, "imageFactor": 1}, "history": 60, "refine_at_rest": false},
  {"frame": 3, "hold_budget": 8},
- {"frame": 12, "hold_budget": false},
- {"frame": 21, "export_csv": "$work/out/all.csv"}]
+ {"frame": 12, "refine_at_rest": true},
+ {"frame": 24, "hold_budget": false},
+ {"frame": 33, "export_csv": "$work/out/all.csv"}]
 JSON
 VOLTUNE_DISPLAY="$display_bin" timeout 250 xvfb-run -a -s "-screen 0 1600x900x24" \
   "$head_bin" gui --demo --wall "$work/wall.json" --volume jet:180x80x80 --size 1280x720 \
-  --script "$work/script.json" --frames 22 --out "$work/out" \
+  --script "$work/script.json" --frames 34 --out "$work/out" \
   --bookmarks "$work/out/bookmarks.json" --stats "$work/out/stats.json" --validate \
   --join-timeout 90 --timeout 240 2> >(tee "$work/gui.err" >&2)
 
@@ -32,14 +35,17 @@ by_frame = {}
 for r in rows: by_frame.setdefault(int(r["frame_id"]), []).append(r)
 def setting(f): return {(float(r["params.sampleDist"]), float(r["params.imageFactor"])) for r in by_frame[f]}
 def slowest(f): return max(float(r["time_ms"] or r["frame_ms"]) for r in by_frame[f])
+def passes(f): return {(r["refine_pass"], r["refine_passes"]) for r in by_frame[f]}
+def refining(f): return all(p != "" for p, _ in passes(f))
 frames = sorted(f for f, rs in by_frame.items() if len(rs) == 5)
 user = (0.5, 1.0)
 before = [f for f in frames if f <= 3]
 held = [f for f in frames if 7 <= f <= 12]
 # Script frames count the wall frames the GUI has seen; the wall thread may
 # have asked a few more by then, so the user's setting returns within a few
-# frames of frame 12: from the first frame after 12 that has it, every one.
-back = [f for f in frames if f > 12 and setting(f) == {user}]
+# frames of frame 24: from the first frame after 24 that has it, every one.
+refined = [f for f in frames if 12 < f <= 24 + 6 and refining(f)]
+back = [f for f in frames if f > 24 and setting(f) == {user} and not refining(f)]
 after = [f for f in frames if back and f >= back[0]]
 fail = []
 if not before or not held or not after: fail.append(f"frames missing: before {before}, held {held}, after {after}")
@@ -52,10 +58,16 @@ else:
     if not statistics.median(slowest(f) for f in held) < statistics.median(slowest(f) for f in before):
         fail.append("holding the budget did not make the frames faster")
     print(f"gui.hold_budget: the user's setting back from frame {back[0] if back else None}")
-    if back and back[0] > 12 + 6: fail.append(f"the user's setting came back only at frame {back[0]}")
+    print(f"gui.hold_budget: refinement passes on frames {refined}: {[sorted(passes(f)) for f in refined]}")
+    if len(refined) < 4: fail.append(f"only {len(refined)} refinement frames after 'refine at rest' at frame 12: {refined}")
+    for a, b in zip(refined, refined[1:]):
+        (pa, n), = passes(a)
+        (pb, _), = passes(b)
+        if b == a + 1 and int(pb) != (int(pa) + 1) % int(n): fail.append(f"frames {a}, {b}: pass {pa} then {pb} of {n}")
+    if back and back[0] > 24 + 6: fail.append(f"the user's setting came back only at frame {back[0]}")
     if len(after) < 3: fail.append(f"only {len(after)} frames after letting go: {after}")
     for f in after:
-        if setting(f) != {user}: fail.append(f"frame {f} after letting go: {setting(f)}, expected the user's {user}")
+        if setting(f) != {user} or refining(f): fail.append(f"frame {f} after letting go: {setting(f)} {passes(f)}, expected the user's {user}")
 for f in fail: print("FAIL:", f)
 sys.exit(1 if fail else 0)
 PY
