@@ -59,15 +59,29 @@ LatticeOffset refine_offset(std::uint32_t stride, std::uint32_t pass) {
 }
 
 LowResGrid lattice_grid(const TileView& view, std::uint32_t stride, LatticeOffset offset) {
-  // The first and last sample whose pixel k * stride + o lies in [first, first + count).
+  // Samples are in pixel order, so the tile's lattice pixels are the samples
+  // from the first whose pixel is in the tile to the last.
   const auto range = [stride](std::uint32_t first, std::uint32_t count, std::uint32_t o, std::uint32_t wall,
                               std::uint32_t& origin, std::uint32_t& size, std::uint32_t& grid) {
-    grid = wall > o ? (wall - o + stride - 1) / stride : 0;
-    const std::uint32_t lo = first > o ? (first - o + stride - 1) / stride : 0;
-    const std::uint32_t end = first + count;  // exclusive
-    const std::uint32_t hi = end > o ? (end - o + stride - 1) / stride : 0;  // exclusive
-    origin = lo;
-    size = hi > lo ? hi - lo : 0;
+    // Samples of the whole wall: whole blocks before the last, and its pixels within the wall.
+    const std::uint32_t blocks = (wall + kRefineBlock - 1) / kRefineBlock;  // blocks along the wall
+    const std::uint32_t mine = blocks > o ? (blocks - o + stride - 1) / stride : 0;  // of this lattice
+    grid = 0;
+    if (mine > 0) {
+      const std::uint32_t last_block_px = ((mine - 1) * stride + o) * kRefineBlock;
+      grid = (mine - 1) * kRefineBlock + std::min(kRefineBlock, wall - last_block_px);
+    }
+    origin = 0;
+    size = 0;
+    bool found = false;
+    for (std::uint32_t k = 0; k < grid; ++k) {
+      const std::uint32_t p = lattice_pixel(k, stride, o);
+      if (p < first) continue;
+      if (p >= first + count) break;
+      if (!found) origin = k;
+      found = true;
+      size = k - origin + 1;
+    }
   };
   LowResGrid g;
   range(view.tile.x, view.tile.width, offset.x, view.wall_width, g.origin_x, g.width, g.grid_width);

@@ -19,6 +19,6 @@ find_package(cppzmq REQUIRED)
 add_library(voltune_daemon STATIC daemon.cpp)
 target_link_libraries(voltune_daemon PUBLIC voltune_display voltune_gpu_window voltune_net cppzmq PRIVATE voltune_warnings)
 
-add_executable(voltune-display main.cpp render_command.cpp bench_command.cpp serve_command.cpp
+add_executable(voltune-display main.cpp render_command.cpp bench_command.cpp refine_bench_command.cpp serve_command.cpp
                export_volume_command.cpp compare_command.cpp export_tf_command.cpp)
 target_link_libraries(voltune-display PRIVATE voltune_daemon CLI11::CLI11 voltune_warnings)

@@ -1,5 +1,6 @@
 // voltune-display: the display-node program. `render` draws one frame
-// headless, `bench` measures the effects, `serve` is the wall daemon;
+// headless, `bench` measures the effects (`bench-refine` refinement at rest),
+// `serve` is the wall daemon;
 // `export-volume` writes a volume as raw + sidecar, `compare` scores two PNGs,
 // `export-tf` writes a transfer function as a ParaView preset.
 #include <exception>
@@ -12,6 +13,7 @@
 #include "display/compare_command.hpp"
 #include "display/export_tf_command.hpp"
 #include "display/export_volume_command.hpp"
+#include "display/refine_bench_command.hpp"
 #include "display/render_command.hpp"
 #include "display/serve_command.hpp"
 
@@ -22,6 +24,8 @@ int main(int argc, char** argv) {
   CLI::App* render_cmd = voltune::add_render_command(app, render);
   voltune::BenchCommandOptions bench;
   CLI::App* bench_cmd = voltune::add_bench_command(app, bench);
+  voltune::RefineBenchOptions bench_refine;
+  CLI::App* bench_refine_cmd = voltune::add_refine_bench_command(app, bench_refine);
   voltune::ServeCommandOptions serve;
   CLI::App* serve_cmd = voltune::add_serve_command(app, serve);
   voltune::ExportVolumeCommandOptions export_volume;
@@ -43,6 +47,7 @@ int main(int argc, char** argv) {
   try {
     if (render_cmd->parsed()) return voltune::run_render_command(render);
     if (bench_cmd->parsed()) return voltune::run_bench_command(bench);
+    if (bench_refine_cmd->parsed()) return voltune::run_refine_bench_command(bench_refine);
     if (serve_cmd->parsed()) return voltune::run_serve_command(serve);
     if (export_volume_cmd->parsed()) return voltune::run_export_volume_command(export_volume);
     if (compare_cmd->parsed()) return voltune::run_compare_command(compare);

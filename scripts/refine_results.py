@@ -29,7 +29,7 @@ for i, rest in enumerate(run["refinement"] or []):
     to_ref = rest["ms_to_reference"]
     ratio = "n/a" if to_ref is None else f"{to_ref / t_ref:.2f}x / {to_ref / t_head:.2f}x"
     before = rest["mssim_before"]
-    print(f"| {i + 1} | {rest['stride']} ({rest['passes']}) | {rest['budget_ms']:.1f} ms | "
+    print(f"| {i + 1} | {rest['first_stride']} → {rest['stride']} ({rest['passes']}) | {rest['budget_ms']:.1f} ms | "
           f"{rest['passes_within_budget']} of {rest['passes_measured']} | {slowest:.0f} ms | "
           f"{'n/a' if before is None else f'{before:.5f}'} | {ms(rest['ms_to_mssim_0_99'])} | "
           f"{ms(rest['ms_to_mssim_0_999'])} | {ms(to_ref)} | {t_ref:.0f} / {t_head:.0f} ms | {ratio} |")

@@ -148,10 +148,12 @@ void main() {
 
   if (inside) {
     const uvec2 k = frame.lowres.xy + local;
-    // misc.z > 0: a refinement pass, sample k is pixel k * stride + offset
-    // (offset packed in misc.w), the same ray the reference casts there.
+    // misc.z > 0: a refinement pass (common/refinement.hpp): sample k is a
+    // pixel of the 4 x 4 blocks at block offset misc.w (x | y << 16) of a
+    // misc.z interleave, the same ray the reference casts there.
+    const uvec2 block_offset = uvec2(frame.misc.w & 0xffffu, frame.misc.w >> 16u);
     const vec2 wall = frame.misc.z != 0u
-                          ? vec2(k) * float(frame.misc.z) + vec2(frame.misc.w & 0xffffu, frame.misc.w >> 16u) + 0.5
+                          ? vec2(((k / kRefineBlock) * frame.misc.z + block_offset) * kRefineBlock + k % kRefineBlock) + 0.5
                           : (vec2(k) + 0.5) * frame.march.w;
     const vec2 ndc = vec2(2.0 * wall.x / float(frame.grid.x) - 1.0, 1.0 - 2.0 * wall.y / float(frame.grid.y));
     const vec3 dir = normalize(frame.forward.xyz + ndc.x * frame.right.xyz + ndc.y * frame.up.xyz);

@@ -15,6 +15,9 @@
 #define BINDING_PREINT 8
 #define BINDING_ACCUM 9
 
+// Pixels per side of a refinement lattice's blocks (kRefineBlock in common/refinement.hpp).
+const uint kRefineBlock = 4u;
+
 layout(std140, set = 0, binding = BINDING_FRAME) uniform Frame {
   vec4 eye;           // xyz: camera position (world)
   vec4 forward;       // xyz: unit view direction
@@ -32,7 +35,7 @@ layout(std140, set = 0, binding = BINDING_FRAME) uniform Frame {
   uvec4 grid;         // xy wall size (px), zw low-res grid size (samples)
   uvec4 lowres;       // xy first low-res sample of this tile, zw samples rendered
   uvec4 tile;         // xy tile origin (wall px), zw tile size (px)
-  uvec4 misc;         // x ESS factor, y workgroup row stride (load balance), z refinement stride (0: none), w its offset x | y << 16
+  uvec4 misc;         // x ESS factor, y workgroup row stride (load balance), z refinement stride (0: none), w its block offset x | y << 16
   uvec4 blend;        // edge-blend ramp widths inside the tile: left, right, top, bottom (px)
   vec4 brick_map;     // xyz: voxels per axis / brick size, w: 0.5 / brick size (tc -> brick coordinates)
   uvec4 bricks;       // xyz: bricks per axis of the occupancy grid

@@ -14,7 +14,7 @@ layout(local_size_x = 8, local_size_y = 8) in;
 layout(constant_id = 0) const bool kIdentity = false;  // image factor 1: one sample per pixel
 layout(constant_id = 1) const bool kBlend = false;     // the tile has edge-blend ramps
 // A refinement pass (common/refinement.hpp): the samples are the pixels of
-// one lattice (misc.z stride, misc.w offset); they replace those pixels of the
+// one lattice of 4 x 4 blocks (misc.z stride, misc.w block offset); they replace those pixels of the
 // accumulated tile, and the tile shown is the accumulation.
 layout(constant_id = 2) const bool kInterleave = false;
 // Keep this frame's tile as the accumulation a refinement pass starts from.
@@ -67,9 +67,10 @@ void main() {
   if (kInterleave) {
     const uint stride = frame.misc.z;
     const uvec2 offset = uvec2(frame.misc.w & 0xffffu, frame.misc.w >> 16u);
-    const uvec2 wall = frame.tile.xy + p;  // offset < stride, so wall + stride - offset > 0
-    if (all(equal((wall + stride - offset) % stride, uvec2(0u)))) {
-      rgb = fetch(ivec2((wall - offset) / stride)).rgb;
+    const uvec2 wall = frame.tile.xy + p;
+    const uvec2 block = wall / kRefineBlock;
+    if (all(equal(block % stride, offset))) {  // sample k = (block / stride) * 4 + wall % 4
+      rgb = fetch(ivec2((block / stride) * kRefineBlock + wall % kRefineBlock)).rgb;
       packed = packUnorm4x8(vec4(rgb, 1.0));
       accum_rgba8[index] = packed;
     } else {

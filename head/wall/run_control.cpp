@@ -1,6 +1,8 @@
 #include "head/wall/run_control.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <functional>
 #include <cstdio>
 #include <limits>
 
@@ -78,41 +80,85 @@ RunControl::FramePlan RunControl::plan(const RenderParams& params, const Camera&
   }
   FramePlan out{last_chosen_, std::nullopt, false};
   if (!pass_) {
-    // A new rest: the smallest stride whose pass is predicted within 0.9 x
-    // the budget on the slowest node (8 when none is, or without predictions).
-    std::uint32_t stride = protocol::kMaxRefineStride;
-    for (std::uint32_t s = 1; s <= protocol::kMaxRefineStride; ++s) {
-      RenderParams p = reference;
-      p.image_factor = s;
-      double slowest = 0.0;
-      bool known = true;
-      for (std::size_t i = 0; i < wall_.nodes.size() && known; ++i) {
-        if (!session.nodes()[i].live) continue;
-        const CostModel* model = session.cost_model(wall_.nodes[i].id);
-        const auto t = model != nullptr ? model->predict(p, tile_view(wall_, i)) : std::nullopt;
-        known = t.has_value();
-        if (t) slowest = std::max(slowest, t->ms);
-      }
-      if (known && slowest <= 0.9 * *budget_) {
-        stride = s;
-        break;
-      }
-    }
-    rests_.push_back({Clock::now(), stride, last_controlled_frame_, {}, *budget_});
+    const std::uint32_t stride = first_stride(reference, session);
+    rests_.push_back({Clock::now(), stride, stride, last_controlled_frame_, {}, {}, 0, std::nullopt, *budget_});
     pass_ = protocol::RefinePass{0, stride};
   } else {
+    Rest& rest = rests_.back();
     const std::uint32_t passes = pass_->stride * pass_->stride;
-    out.refined = rests_.back().frames.size() >= passes;
-    pass_->pass = (pass_->pass + 1) % passes;  // after the last, again from the first: the image stays the reference
+    // The last pass, measured over the budget: a finer lattice from here on
+    // (the pixels done stay the reference's; the new lattices cover them all again).
+    const auto newest = all_.newest_complete();
+    // Early in a stride, a pass well within it: a coarser lattice (fewer,
+    // larger passes; the time scaled by the rays is an overestimate).
+    const bool measured = !rest.reference_frame && newest && !rest.frames.empty() && newest->frame_id == rest.frames.back();
+    const std::uint32_t s = pass_->stride;
+    const auto coarser_ms = [&] { return newest->slowest_ms * (s * s) / static_cast<double>((s - 1) * (s - 1)); };
+    if (measured && s < protocol::kMaxRefineStride && newest->slowest_ms > 1.15 * rest.budget_ms) {
+      const double finer = s * std::sqrt(newest->slowest_ms / (0.9 * rest.budget_ms));
+      const auto f = static_cast<std::uint32_t>(std::ceil(finer - 1e-9));
+      rest.stride = std::clamp(f, s + 1, protocol::kMaxRefineStride);
+      rest.since_switch = 0;
+      pass_ = protocol::RefinePass{0, rest.stride};
+    } else if (measured && s > 1 && rest.since_switch <= 2 && coarser_ms() <= 0.9 * rest.budget_ms) {
+      rest.stride = s - 1;
+      rest.since_switch = 0;
+      pass_ = protocol::RefinePass{0, rest.stride};
+    } else {
+      out.refined = rest.reference_frame.has_value();
+      pass_->pass = (pass_->pass + 1) % passes;  // after the last, again from the first: the image stays the reference
+    }
   }
   out.refine = pass_;
   pending_is_pass_ = true;
   return out;
 }
 
+std::uint32_t RunControl::first_stride(const RenderParams& reference, const WallSession& session) const {
+  const double target = 0.9 * *budget_;
+  const auto smallest = [&](const std::function<std::optional<double>(std::uint32_t)>& pass_ms) {
+    for (std::uint32_t s = 1; s <= protocol::kMaxRefineStride; ++s) {
+      const auto t = pass_ms(s);
+      if (!t) return std::optional<std::uint32_t>();
+      if (*t <= target) return std::optional<std::uint32_t>(s);
+    }
+    return std::optional<std::uint32_t>(protocol::kMaxRefineStride);
+  };
+  // Measured: the slowest live node's reference render, a pass 1/s^2 of its rays.
+  std::optional<double> slowest_reference;
+  bool every_node = true;
+  for (std::size_t i = 0; i < wall_.nodes.size(); ++i) {
+    if (!session.nodes()[i].live) continue;
+    const auto it = reference_ms_.find(wall_.nodes[i].id);
+    if (it == reference_ms_.end()) every_node = false;
+    else slowest_reference = std::max(slowest_reference.value_or(0.0), it->second);
+  }
+  if (every_node && slowest_reference) {
+    return *smallest([&](std::uint32_t s) { return std::optional<double>(lattice_cost_ * *slowest_reference / (s * s)); });
+  }
+  // Predicted: the reference params at imageFactor s on the slowest node.
+  const auto predicted = smallest([&](std::uint32_t s) -> std::optional<double> {
+    RenderParams p = reference;
+    p.image_factor = s;
+    double slowest = 0.0;
+    for (std::size_t i = 0; i < wall_.nodes.size(); ++i) {
+      if (!session.nodes()[i].live) continue;
+      const CostModel* model = session.cost_model(wall_.nodes[i].id);
+      const auto t = model != nullptr ? model->predict(p, tile_view(wall_, i)) : std::nullopt;
+      if (!t) return std::nullopt;
+      slowest = std::max(slowest, t->ms);
+    }
+    return slowest;
+  });
+  return predicted.value_or(protocol::kMaxRefineStride);
+}
+
 void RunControl::frame_asked(std::uint64_t frame_id) {
   if (pending_is_pass_) {
-    rests_.back().frames.push_back(frame_id);
+    Rest& rest = rests_.back();
+    rest.frames.push_back(frame_id);
+    rest.passes.push_back(*pass_);
+    if (++rest.since_switch == rest.stride * rest.stride && !rest.reference_frame) rest.reference_frame = frame_id;
     pass_rest_[frame_id] = rests_.size() - 1;
     pending_is_pass_ = false;
     return;
@@ -131,7 +177,22 @@ void RunControl::observe(const MetricRecord& record) {
   // A pass's record describes the accumulated tile, not a setting the
   // controller could choose: it must not learn from it.
   if (!record.refine_pass) controller_->observe(record);
+  if (record.reference_ms) reference_ms_[record.node] = *record.reference_ms;
   all_.add(record);
+  // What a lattice ray costs against a reference ray: a pass's slowest node
+  // against the slowest reference render, for the next rest's stride.
+  if (const auto it = pass_rest_.find(record.frame_id); it != pass_rest_.end()) {
+    const auto f = all_.newest_complete();
+    const auto k = std::find(rests_[it->second].frames.begin(), rests_[it->second].frames.end(), record.frame_id);
+    if (f && f->frame_id == record.frame_id && !reference_ms_.empty()) {
+      double slowest_reference = 0.0;
+      for (const auto& [node, ms] : reference_ms_) slowest_reference = std::max(slowest_reference, ms);
+      const std::uint32_t s = rests_[it->second].passes[k - rests_[it->second].frames.begin()].stride;
+      if (slowest_reference > 0.0) {
+        lattice_cost_ = std::clamp(0.5 * lattice_cost_ + 0.5 * f->slowest_ms * s * s / slowest_reference, 0.25, 16.0);
+      }
+    }
+  }
 }
 
 std::vector<ControlledFrame> RunControl::frames_of(std::optional<std::size_t> step) const {
@@ -188,7 +249,7 @@ nlohmann::json RunControl::refine_json() const {
     nlohmann::json passes = nlohmann::json::array();
     std::size_t within = 0, measured = 0;
     std::optional<double> to_099, to_0999, to_last;
-    const std::size_t total = std::size_t{rest.stride} * rest.stride;
+    const std::size_t total = std::size_t{rest.stride} * rest.stride;  // of the last stride
     for (std::size_t k = 0; k < rest.frames.size(); ++k) {
       const std::uint64_t id = rest.frames[k];
       const auto f = frames.find(id);
@@ -197,7 +258,8 @@ nlohmann::json RunControl::refine_json() const {
           done != done_at_.end()
               ? std::optional<double>(std::chrono::duration<double, std::milli>(done->second - rest.start).count())
               : std::nullopt;
-      nlohmann::json pass = {{"frame_id", id}, {"pass", k % total}, {"ms_since_rest", since ? nlohmann::json(*since) : nlohmann::json(nullptr)}};
+      nlohmann::json pass = {{"frame_id", id}, {"pass", rest.passes[k].pass}, {"stride", rest.passes[k].stride},
+                             {"ms_since_rest", since ? nlohmann::json(*since) : nlohmann::json(nullptr)}};
       if (f != frames.end()) {
         ++measured;
         if (f->second.slowest_ms <= 1.15 * rest.budget_ms) ++within;
@@ -208,7 +270,7 @@ nlohmann::json RunControl::refine_json() const {
           if (*f->second.mssim >= 0.999 && !to_0999) to_0999 = since;
         }
       }
-      if (k + 1 == total && since) to_last = since;
+      if (rest.reference_frame && id == *rest.reference_frame && since) to_last = since;
       passes.push_back(std::move(pass));
     }
     std::optional<double> seed_mssim;
@@ -216,7 +278,8 @@ nlohmann::json RunControl::refine_json() const {
       if (const auto f = frames.find(*rest.frame_before); f != frames.end()) seed_mssim = f->second.mssim;
     }
     const auto opt = [](const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); };
-    out.push_back({{"stride", rest.stride},
+    out.push_back({{"first_stride", rest.first_stride},
+                   {"stride", rest.stride},
                    {"passes", total},
                    {"frames", rest.frames.size()},
                    {"budget_ms", rest.budget_ms},
@@ -240,8 +303,8 @@ std::string RunControl::refine_line() const {
       return r[key].is_null() ? std::string("n/a") : std::to_string(static_cast<long>(r[key].get<double>())) + " ms";
     };
     char buf[256];
-    std::snprintf(buf, sizeof buf, "refinement at rest: stride %u (%u passes), %zu frames, %zu of %zu within the budget; ",
-                  r["stride"].get<unsigned>(), r["passes"].get<unsigned>(), r["frames"].get<std::size_t>(),
+    std::snprintf(buf, sizeof buf, "refinement at rest: stride %u -> %u (%u passes), %zu frames, %zu of %zu within the budget; ",
+                  r["first_stride"].get<unsigned>(), r["stride"].get<unsigned>(), r["passes"].get<unsigned>(), r["frames"].get<std::size_t>(),
                   r["passes_within_budget"].get<std::size_t>(), r["passes_measured"].get<std::size_t>());
     line += buf + std::string("MS-SSIM >= 0.99 after ") + ms("ms_to_mssim_0_99") + ", >= 0.999 after " +
             ms("ms_to_mssim_0_999") + ", the reference after " + ms("ms_to_reference") + "\n";

@@ -39,8 +39,11 @@ class RunControl {
   // holds and the user's params, camera and transfer function stay as they
   // were for the frame before, each frame is a refinement pass of the
   // reference params instead of a controlled frame; any change drops back to
-  // the controller's setting at once. The stride is the smallest whose pass
-  // the cost models predict within 0.9 x the budget on the slowest node.
+  // the controller's setting at once. A rest starts with the smallest stride
+  // whose pass is expected within 0.9 x the budget on the slowest node (from
+  // the nodes' reference render times, else the cost models); a pass over
+  // 1.15 x the budget makes it finer, one well within it in a stride's first
+  // passes coarser (the pixels done stay the reference's either way).
   void set_refine(bool on) { refine_enabled_ = on; }
   bool refine_enabled() const { return refine_enabled_; }
   struct FramePlan {
@@ -87,11 +90,21 @@ class RunControl {
   bool refine_enabled_ = false;
   struct Rest {
     Clock::time_point start;       // when its first pass was asked
-    std::uint32_t stride = 1;
+    std::uint32_t first_stride = 1;
+    std::uint32_t stride = 1;      // the current one (a pass over the budget makes it finer)
     std::optional<std::uint64_t> frame_before;  // the controlled frame it refines
     std::vector<std::uint64_t> frames;           // its passes, in order
+    std::vector<protocol::RefinePass> passes;    // ... and what each one was
+    std::uint32_t since_switch = 0;              // passes asked at the current stride
+    std::optional<std::uint64_t> reference_frame;  // the pass after which every pixel is the reference's
     double budget_ms = 0.0;
   };
+  // The stride of a new rest: from the nodes' measured reference time (and
+  // the cost of a lattice ray against a reference ray, learned from passes),
+  // else from the cost models, else the finest.
+  std::uint32_t first_stride(const RenderParams& reference, const WallSession& session) const;
+  std::map<std::string, double> reference_ms_;  // node -> its latest record's reference render time
+  double lattice_cost_ = 1.5;                   // pass time x stride^2 / reference time (learned)
   std::vector<Rest> rests_;
   std::optional<protocol::RefinePass> pass_;  // the last pass asked while resting
   std::uint64_t pending_pass_frame_ = 0;      // set by plan, taken by frame_asked

@@ -1,8 +1,11 @@
 // The lattices of refinement at rest (common/refinement.hpp): every offset
-// once, spread out, and the samples of a pass exactly the tile's lattice pixels.
+// once, spread out, and the samples of a pass exactly the tile's pixels in
+// the lattice's 4 x 4 blocks; the whole wall's lattices cover every pixel once.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <set>
+#include <vector>
 
 #include "common/refinement.hpp"
 
@@ -46,11 +49,13 @@ TEST_CASE("A pass's samples are exactly the tile's lattice pixels", "[common.ref
         std::set<std::pair<std::uint32_t, std::uint32_t>> expected, got;
         for (std::uint32_t y = tile.y; y < tile.y + tile.height; ++y) {
           for (std::uint32_t x = tile.x; x < tile.x + tile.width; ++x) {
-            if (x % s == o.x && y % s == o.y) expected.insert({x, y});
+            if (on_lattice(x, s, o.x) && on_lattice(y, s, o.y)) expected.insert({x, y});
           }
         }
         for (std::uint32_t j = 0; j < g.height; ++j) {
-          for (std::uint32_t i = 0; i < g.width; ++i) got.insert({(g.origin_x + i) * s + o.x, (g.origin_y + j) * s + o.y});
+          for (std::uint32_t i = 0; i < g.width; ++i) {
+            got.insert({lattice_pixel(g.origin_x + i, s, o.x), lattice_pixel(g.origin_y + j, s, o.y)});
+          }
         }
         INFO("stride " << s << " offset " << o.x << "," << o.y << " tile " << tile.x << "," << tile.y);
         CHECK(got == expected);
@@ -58,5 +63,23 @@ TEST_CASE("A pass's samples are exactly the tile's lattice pixels", "[common.ref
         CHECK(g.origin_y + g.height <= g.grid_height);
       }
     }
+  }
+}
+
+TEST_CASE("The lattices of one stride cover every pixel of the wall once", "[common.refine]") {
+  for (std::uint32_t s = 1; s <= 8; ++s) {
+    for (const std::uint32_t wall : {1u, 3u, 4u, 37u, 64u, 1080u}) {
+      std::vector<int> covered(wall, 0);
+      for (std::uint32_t o = 0; o < s; ++o) {
+        for (std::uint32_t p = 0; p < wall; ++p) covered[p] += on_lattice(p, s, o);
+      }
+      INFO("stride " << s << " wall " << wall);
+      CHECK(std::all_of(covered.begin(), covered.end(), [](int c) { return c == 1; }));
+    }
+  }
+  // Samples map to increasing pixels, each on its own lattice.
+  for (std::uint32_t k = 0; k + 1 < 100; ++k) {
+    CHECK(lattice_pixel(k + 1, 3, 2) > lattice_pixel(k, 3, 2));
+    CHECK(on_lattice(lattice_pixel(k, 3, 2), 3, 2));
   }
 }

@@ -12,8 +12,8 @@ using namespace voltune::test;
 
 namespace {
 
-bool on_lattice(const TileView& view, std::uint32_t x, std::uint32_t y, std::uint32_t stride, LatticeOffset o) {
-  return (view.tile.x + x) % stride == o.x && (view.tile.y + y) % stride == o.y;
+bool on_tile_lattice(const TileView& view, std::uint32_t x, std::uint32_t y, std::uint32_t stride, LatticeOffset o) {
+  return on_lattice(view.tile.x + x, stride, o.x) && on_lattice(view.tile.y + y, stride, o.y);
 }
 
 }  // namespace
@@ -58,14 +58,20 @@ TEST_CASE("Refinement passes end on the reference image exactly", "[display.refi
     offsets.insert({off.x, off.y});
     const FrameResult r = render_or_fail(caster, cam, view, reference, o);
     INFO(spec << " stride " << stride << " pass " << pass << " offset " << off.x << "," << off.y);
-    // The pass cast the lattice's rays only.
-    CHECK(r.grid.width * r.grid.height <= (view.tile.width / stride + 1) * (view.tile.height / stride + 1));
+    // The pass cast the lattice's rays only: one per lattice pixel of the tile.
+    std::size_t lattice_pixels = 0;
+    for (std::uint32_t y = 0; y < view.tile.height; ++y) {
+      for (std::uint32_t x = 0; x < view.tile.width; ++x) lattice_pixels += on_tile_lattice(view, x, y, stride, off);
+    }
+    CHECK(std::size_t{r.grid.width} * r.grid.height == lattice_pixels);
+    REQUIRE(r.counters.has_value());
+    CHECK(r.counters->rays <= lattice_pixels);
     std::size_t wrong_lattice = 0, changed_elsewhere = 0;
     for (std::uint32_t y = 0; y < view.tile.height; ++y) {
       for (std::uint32_t x = 0; x < view.tile.width; ++x) {
         const std::size_t i = (std::size_t{y} * view.tile.width + x) * 4;
         for (int c = 0; c < 3; ++c) {
-          if (on_lattice(view, x, y, stride, off)) {
+          if (on_tile_lattice(view, x, y, stride, off)) {
             wrong_lattice += r.image.pixels[i + c] != ref.image.pixels[i + c];
           } else {
             changed_elsewhere += r.image.pixels[i + c] != before.pixels[i + c];

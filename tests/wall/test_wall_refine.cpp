@@ -53,7 +53,9 @@ TEST_CASE("At rest the wall refines to the reference and a move drops back at on
       if (id <= 3 || id >= 71) {
         CHECK_FALSE(r->refine_pass.has_value());
         // The tight budget's coarse setting (frame 1: the session's own, no model yet).
-        if (id != 1) CHECK(r->params.sample_dist > reference.sample_dist);
+        if (id != 1) {
+          CHECK((r->params.sample_dist > reference.sample_dist || r->params.image_factor > reference.image_factor));
+        }
         CHECK(std::isfinite(*r->psnr));
       } else {
         // Resting: pass k of 64 (the tightest stride), the reference's params.
@@ -66,11 +68,19 @@ TEST_CASE("At rest the wall refines to the reference and a move drops back at on
       }
     }
   }
-  // MS-SSIM rises from the controlled frame to 1 over the passes.
-  const double before = *by_frame[3].front()->mssim;
-  const double half = *by_frame[4 + 32].front()->mssim;
-  CHECK(before < half);
-  CHECK(*by_frame[4 + 63].front()->mssim == Approx(1.0).margin(1e-12));
+  // Per node, MS-SSIM rises from the controlled frame to 1 over the passes.
+  const auto mssim_of = [&](std::uint64_t frame, const std::string& node) {
+    for (const MetricRecord* r : by_frame[frame]) {
+      if (r->node == node) return *r->mssim;
+    }
+    FAIL("no record of " << node << " for frame " << frame);
+    return 0.0;
+  };
+  for (const auto& n : w.wall.nodes) {
+    INFO(n.id);
+    CHECK(mssim_of(3, n.id) < mssim_of(4 + 48, n.id));
+    CHECK(mssim_of(4 + 63, n.id) == Approx(1.0).margin(1e-12));
+  }
 
   std::ifstream in(options.out_dir + "/summary.json");
   const auto summary = nlohmann::json::parse(in);
