@@ -15,6 +15,7 @@ out=${STUDY_OUT:-out/refine-study}
 wall=configs/controller-5x1.json
 head_bin=$build/head/voltune-head
 mkdir -p "$out"
+rm -rf "$out/reference-cache"  # only what the calibration caches (the second rest has no reference)
 export VOLTUNE_BUILD_DIR=$build VOLTUNE_WALL_RUN_DIR=$PWD/$out/wall-run
 scripts/launch-wall.sh "$wall" start -- --headless --reference-cache "$PWD/$out/reference-cache"
 trap 'scripts/launch-wall.sh "$wall" stop || true' EXIT
