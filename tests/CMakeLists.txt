@@ -91,6 +91,9 @@ set_tests_properties(gui.wall_plot PROPERTIES TIMEOUT 200 LABELS "gui;wall")
 add_test(NAME gui.hold_budget COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/gui/hold_budget_test.sh"
          $<TARGET_FILE:voltune-head> $<TARGET_FILE:voltune-display> "${PROJECT_SOURCE_DIR}")
 set_tests_properties(gui.hold_budget PROPERTIES TIMEOUT 280 LABELS "gui;wall")
+add_test(NAME gui.tune_budget COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/gui/tune_budget_test.sh"
+         $<TARGET_FILE:voltune-head> $<TARGET_FILE:voltune-display> "${PROJECT_SOURCE_DIR}")
+set_tests_properties(gui.tune_budget PROPERTIES TIMEOUT 280 LABELS "gui;wall")
 add_test(NAME gui.synthetic COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/gui/synthetic_wall_test.sh"
          $<TARGET_FILE:voltune-head> "${PROJECT_SOURCE_DIR}")
 set_tests_properties(gui.synthetic PROPERTIES TIMEOUT 180 LABELS "gui")

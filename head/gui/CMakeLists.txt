@@ -6,7 +6,7 @@
 add_library(voltune_gui_model STATIC camera_control.cpp bookmarks.cpp preview_canvas.cpp gui_script.cpp wall_link.cpp
             tf_editor_model.cpp tf_latency.cpp synthetic_wall.cpp)
 target_include_directories(voltune_gui_model PUBLIC "${PROJECT_SOURCE_DIR}")
-target_link_libraries(voltune_gui_model PUBLIC voltune_head_wall voltune_head_pcp voltune_common
+target_link_libraries(voltune_gui_model PUBLIC voltune_head_wall voltune_head_pcp voltune_head_study voltune_common
                       PRIVATE voltune_warnings)
 
 # Dear ImGui: Debian's libimgui-dev ships the library and, as sources, the

@@ -65,7 +65,7 @@ Result<GuiAction> action_from_json(const nlohmann::json& a, const std::string& a
                                      "aggregation", "colour", "brush", "clear_brushes", "export_csv",
                                      "export_plot", "bookmark", "recall", "tf_points", "tf_point", "tf_undo",
                                      "tf_redo", "export_tf", "export_tf_paraview", "density", "node_bands",
-                                     "wall_plot", "hold_budget", "refine_at_rest"};
+                                     "wall_plot", "hold_budget", "refine_at_rest", "tune_budget"};
   for (const auto& [key, value] : a.items()) {
     if (std::find(std::begin(keys), std::end(keys), key) == std::end(keys)) {
       return make_error(at + ": unknown key '" + key + "'");
@@ -140,6 +140,13 @@ Result<GuiAction> action_from_json(const nlohmann::json& a, const std::string& a
     } else {
       return make_error(at + ".hold_budget: a budget in ms in (0, 1e7], or false");
     }
+  }
+  if (a.contains("tune_budget")) {
+    const auto& b = a["tune_budget"];
+    if (!b.is_number() || !(b.get<double>() > 0.0) || b.get<double>() > 1e7) {
+      return make_error(at + ".tune_budget: a budget in ms in (0, 1e7]");
+    }
+    out.tune_budget = b.get<double>();
   }
   if (a.contains("refine_at_rest")) {
     if (!a["refine_at_rest"].is_boolean()) return make_error(at + ".refine_at_rest: true or false");

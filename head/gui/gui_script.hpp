@@ -70,6 +70,7 @@ struct GuiAction {
   // hold_budget: a budget in ms (the controller holds it), or false (0 here): the user's parameters.
   std::optional<std::optional<double>> hold_budget;
   std::optional<bool> refine_at_rest;  // while a budget is held: refine at rest (on by default)
+  std::optional<double> tune_budget;    // "tune to budget" with this budget (ms)
   std::optional<ScriptBrush> brush;
   bool clear_brushes = false;
   std::optional<std::string> export_csv, export_plot;

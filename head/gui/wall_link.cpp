@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "common/statistics.hpp"
+#include "head/study/tune_wall.hpp"
 
 namespace voltune::gui {
 
@@ -74,6 +75,7 @@ WallLink::~WallLink() {
 
 void WallLink::on_record(const MetricRecord& r) {
   if (control_) control_->observe(r);  // the wall thread, as the session's sink
+  if (measurer_ != nullptr) measurer_->on_record(r);  // a tune's frames
   std::lock_guard lock(mutex_);
   inbox_.push_back(r);
   for (std::size_t i = 0; i < wall_.nodes.size(); ++i) {
@@ -190,6 +192,15 @@ void WallLink::run() {
     } else if (session_->live_nodes() == 0 || paused) {
       session_->pump(kTurn);  // hellos, heartbeats, the records of the last frames
     }
+    std::optional<double> tune;
+    if (!session_->frame_pending() && session_->live_nodes() > 0 && !paused) {
+      std::lock_guard lock(mutex_);
+      tune = std::exchange(tune_pending_, std::nullopt);
+    }
+    if (tune) {
+      run_tune(*tune);
+      continue;
+    }
     if (!session_->frame_pending() && session_->live_nodes() > 0 && !paused) {
       std::optional<protocol::State> state;
       std::optional<std::pair<std::vector<std::string>, PlotOverlay>> overlay;
@@ -296,6 +307,7 @@ std::vector<std::uint64_t> WallLink::update(std::uint32_t preview_width) {
     stats_ = stats_shared_;
     stats_.input_events = input_events;
     reference_frame_ = reference_frame_shared_;
+    tune_ = tune_shared_;
     while (!events_shared_.empty()) {
       events_.push_back(std::move(events_shared_.front()));
       events_shared_.pop_front();
@@ -412,6 +424,84 @@ void WallLink::set_transfer_function(const TransferFunction& tf) {
   wanted_shared_.transfer_function = tf;
   dirty_ = true;
   ++pending_events_;
+}
+
+void WallLink::start_tune(double budget_ms) {
+  std::lock_guard lock(mutex_);
+  tune_pending_ = budget_ms;
+  tune_cancel_ = false;
+  tune_shared_.running = true;  // shown at once; the wall thread starts it between frames
+  tune_shared_.progress = "waiting for the wall";
+}
+
+void WallLink::cancel_tune() {
+  std::lock_guard lock(mutex_);
+  tune_cancel_ = true;
+  if (tune_pending_) {  // not started yet
+    tune_pending_.reset();
+    tune_shared_.running = false;
+  }
+}
+
+void WallLink::run_tune(double budget_ms) {
+  // The controller would fight the tuner over the parameters: let go first.
+  const bool was_holding = control_ != nullptr;
+  control_.reset();
+  protocol::State base;
+  std::uint64_t finished = 0;
+  {
+    std::lock_guard lock(mutex_);
+    base = wanted_shared_;
+    finished = tune_shared_.finished;
+    tune_shared_ = TuneStatus{};
+    tune_shared_.running = true;
+    tune_shared_.finished = finished;
+    tune_shared_.progress = "starting";
+  }
+  if (was_holding) on_log("head", "tune to budget: the held budget is let go while the tuner measures");
+  sweep::WallScene scene{base.volume, base.transfer_function, base.reference_params, {"current view"}, {base.camera}};
+  sweep::WallMeasurer measurer(*session_, scene);
+  measurer_ = &measurer;
+  tune::Options options;
+  options.budget_ms = budget_ms;
+  options.views = 1;
+  const tune::ProgressFn progress = [this](const tune::Progress& p) {
+    std::lock_guard lock(mutex_);
+    tune_shared_.progress = p.phase + (p.detail.empty() ? "" : ": " + p.detail);
+    tune_shared_.evaluations = p.evaluations;
+    tune_shared_.estimated_evaluations = p.estimated_evaluations;
+    tune_shared_.frames = p.frames;
+    return !tune_cancel_ && !stop_;
+  };
+  Result<tune::TuneResult> result = make_error("the tuner did not run");
+  try {
+    result = tune::tune_on_wall(measurer, base.params, tune::default_space(base.params), options, progress);
+  } catch (const std::exception& e) {  // a wall error must not end the GUI
+    result = make_error(std::string("tune: ") + e.what());
+  }
+  measurer_ = nullptr;
+  std::lock_guard lock(mutex_);
+  TuneStatus& t = tune_shared_;
+  t.running = false;
+  t.finished = finished + 1;
+  if (!result) {
+    t.error = result.error().message;
+  } else {
+    t.found = result->found;
+    t.feasible = result->feasible;
+    t.verified = result->verified;
+    t.cancelled = result->cancelled;
+    t.choice = result->choice;
+    t.worst_time_ms = result->worst_time_ms;
+    t.worst_mssim = result->per_view.empty() ? 0.0 : result->per_view.front().mssim;
+    t.reference_ms = result->reference_ms.empty() ? 0.0 : result->reference_ms.front();
+    t.frames = result->frames;
+    t.evaluations = result->evaluations;
+    t.note = result->note;
+  }
+  // The wall shows the tuner's last setting: the user's state again with the
+  // next frame (the GUI then sets the choice as the user's parameters).
+  dirty_ = true;
 }
 
 void WallLink::set_refine_at_rest(bool on) {

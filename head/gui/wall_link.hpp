@@ -30,6 +30,7 @@
 #include "common/wall_config.hpp"
 #include "head/gui/preview_canvas.hpp"
 #include "head/pcp/model.hpp"
+#include "head/study/sweep_wall.hpp"
 #include "head/wall/run_control.hpp"
 #include "head/wall/session.hpp"
 
@@ -47,6 +48,20 @@ struct NodeView {
   bool slow = false;  // latest frame_ms over 1.5x the median of the live nodes (and 5 ms more)
   // Refinement at rest, of its latest record: pass refine_pass of refine_passes (empty: not refining).
   std::optional<std::uint64_t> refine_pass, refine_passes;
+};
+
+// "Tune to budget" (issue 15.4): the offline tuner on the current view, run
+// on the wall thread; what the GUI shows of it.
+struct TuneStatus {
+  bool running = false;
+  std::string progress;             // the phase and setting just measured
+  std::size_t evaluations = 0, estimated_evaluations = 0;
+  std::uint64_t frames = 0;
+  std::uint64_t finished = 0;       // tunes finished so far: a new value is a new result
+  bool found = false, feasible = false, verified = false, cancelled = false;
+  RenderParams choice;              // found: the tuner's choice
+  double worst_time_ms = 0.0, worst_mssim = 0.0, reference_ms = 0.0;
+  std::string note, error;
 };
 
 struct WallStats {
@@ -116,6 +131,14 @@ class WallLink {
   // imageFactor of every frame for the slowest node's time; nullopt: the
   // user's parameters again. An out-of-range budget is an error.
   Status set_budget(std::optional<double> budget_ms);
+  // Tune to budget: the tuner (head/study/tuner.hpp, default grid) on the
+  // current view and parameters under `budget_ms`, on the wall thread (its
+  // own frames; a held budget is let go first). The result comes back in
+  // tune_status(); the GUI then sets the choice. cancel_tune(): stop after
+  // the current measurement (the result has the best so far).
+  void start_tune(double budget_ms);
+  void cancel_tune();
+  const TuneStatus& tune_status() const { return tune_; }
   // While a budget is held and nothing changes, refine towards the reference
   // (RunControl::plan); once refined, no frames are asked until a change.
   void set_refine_at_rest(bool on);
@@ -171,6 +194,11 @@ class WallLink {
   std::optional<std::optional<double>> budget_pending_;  // a hold-budget change not yet taken
   std::optional<double> held_budget_;                    // the budget held (as the GUI set it)
   bool refine_at_rest_ = true;                           // under the mutex; copied to control_ each turn
+  std::optional<double> tune_pending_;                   // a tune asked for, not yet started
+  bool tune_cancel_ = false;
+  TuneStatus tune_shared_, tune_;                        // wall thread's / GUI thread's copy
+  sweep::WallMeasurer* measurer_ = nullptr;              // wall thread: while tuning, gets every record
+  void run_tune(double budget_ms);                       // wall thread
   std::unique_ptr<RunControl> control_;                  // wall thread only: while a budget is held
   bool paused_ = false, stop_ = false;
   std::uint32_t preview_width_ = 256;

@@ -44,4 +44,15 @@ TEST_CASE("Bad GUI script actions are errors naming the action and key", "[gui.s
   CHECK_THAT(err(R"([{"frame": 0, "brush": {"axis": "nope", "range": [0, 1]}}])"), Catch::Contains("no axis 'nope'"));
   CHECK_THAT(err(R"([{"frame": 0, "aggregation": "mean"}])"), Catch::Contains("aggregation"));
   CHECK_THAT(err(R"([{"frame": 0, "tf": "no-such-preset"}])"), Catch::Contains("tf"));
+  CHECK_THAT(err(R"([{"frame": 0, "tune_budget": 0}])"), Catch::Contains("actions[0].tune_budget: a budget in ms"));
+  CHECK_THAT(err(R"([{"frame": 0, "tune_budget": "fast"}])"), Catch::Contains("tune_budget"));
+  CHECK_THAT(err(R"([{"frame": 0, "refine_at_rest": 1}])"), Catch::Contains("actions[0].refine_at_rest: true or false"));
+}
+
+TEST_CASE("GUI script actions for tune to budget and refinement at rest", "[gui.script]") {
+  auto s = gui_script_from_json(json::parse(R"([{"frame": 2, "tune_budget": 45.5, "refine_at_rest": false}])"), "s.json");
+  REQUIRE(s);
+  REQUIRE(s->size() == 1);
+  CHECK((*s)[0].tune_budget == 45.5);
+  CHECK((*s)[0].refine_at_rest == false);
 }
