@@ -32,3 +32,15 @@ gui_test_cleanup() {
   local rc=$?
   if [ $rc -eq 0 ]; then rm -rf "$work"; else echo "$gui_test_name: kept $work (logs in $work/out/logs)" >&2; fi
 }
+
+# gui_test_demo HEAD DISPLAY FRAMES: `voltune-head gui --demo` of jet:180x80x80
+# on $work/wall.json under Xvfb, driven by $work/script.json for FRAMES wall
+# frames, writing $work/out (stats, bookmarks, logs) and $work/gui.err.
+gui_test_demo() {
+  local head_bin=$1 display_bin=$2 frames=$3
+  VOLTUNE_DISPLAY="$display_bin" timeout 250 xvfb-run -a -s "-screen 0 1600x900x24" \
+    "$head_bin" gui --demo --wall "$work/wall.json" --volume jet:180x80x80 --size 1280x720 \
+    --script "$work/script.json" --frames "$frames" --out "$work/out" \
+    --bookmarks "$work/out/bookmarks.json" --stats "$work/out/stats.json" --validate \
+    --join-timeout 90 --timeout 240 2> >(tee "$work/gui.err" >&2)
+}

@@ -21,11 +21,7 @@ cat > "$work/script.json" <<JSON
  {"frame": 24, "hold_budget": false},
  {"frame": 33, "export_csv": "$work/out/all.csv"}]
 JSON
-VOLTUNE_DISPLAY="$display_bin" timeout 250 xvfb-run -a -s "-screen 0 1600x900x24" \
-  "$head_bin" gui --demo --wall "$work/wall.json" --volume jet:180x80x80 --size 1280x720 \
-  --script "$work/script.json" --frames 34 --out "$work/out" \
-  --bookmarks "$work/out/bookmarks.json" --stats "$work/out/stats.json" --validate \
-  --join-timeout 90 --timeout 240 2> >(tee "$work/gui.err" >&2)
+gui_test_demo "$head_bin" "$display_bin" 34
 
 /usr/bin/python3 - "$work" <<'PY'
 import csv, statistics, sys
