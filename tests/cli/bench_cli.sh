@@ -49,4 +49,20 @@ if /usr/bin/python3 "$src/scripts/bench_tables.py" --doc "$tmp/plain.md" --repea
   fail "bench_tables.py accepted a document without markers"
 fi
 grep -q "has no '<!-- bench:begin -->'" "$tmp/err2" || fail "bench_tables.py message: $(cat "$tmp/err2")"
+# bench-refine: every stride's passes end on the reference (exit 0, JSON says so); bad strides exit 2.
+"$bin" bench-refine --volume ml:32 --width 37 --height 29 --repeat 1 --strides 1,3,8 --validate \
+  --json "$tmp/refine.json" >"$tmp/refine.md"
+/usr/bin/python3 - "$tmp/refine.json" <<'PY'
+import json, sys
+j = json.load(open(sys.argv[1]))
+assert [s["stride"] for s in j["strides"]] == [1, 3, 8], j
+assert all(s["exact"] for s in j["strides"]), j
+assert j["reference_time_ms"] > 0 and all(s["passes_time_ms"] > 0 for s in j["strides"]), j
+PY
+grep -q "| 8 | 64 |" "$tmp/refine.md" || fail "bench-refine table: $(cat "$tmp/refine.md")"
+set +e
+"$bin" bench-refine --volume ml:32 --width 8 --height 8 --strides 2,9 >/dev/null 2>"$tmp/err3"; rc=$?
+set -e
+[ "$rc" -eq 2 ] || fail "bench-refine bad stride exit code $rc"
+grep -q "'9' is not a stride in 1..8" "$tmp/err3" || fail "bench-refine message: $(cat "$tmp/err3")"
 echo "bench CLI: ok"
