@@ -2,9 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
-#include <functional>
 #include <cstdio>
+#include <functional>
 #include <limits>
+
+#include "common/statistics.hpp"
 
 namespace voltune {
 
@@ -81,7 +83,12 @@ RunControl::FramePlan RunControl::plan(const RenderParams& params, const Camera&
   FramePlan out{last_chosen_, std::nullopt, false};
   if (!pass_) {
     const std::uint32_t stride = first_stride(reference, session);
-    rests_.push_back({Clock::now(), stride, stride, last_controlled_frame_, {}, {}, 0, std::nullopt, *budget_});
+    Rest rest;
+    rest.start = Clock::now();
+    rest.first_stride = rest.stride = stride;
+    rest.frame_before = last_controlled_frame_;
+    rest.budget_ms = *budget_;
+    rests_.push_back(std::move(rest));
     pass_ = protocol::RefinePass{0, stride};
   } else {
     Rest& rest = rests_.back();
@@ -89,20 +96,31 @@ RunControl::FramePlan RunControl::plan(const RenderParams& params, const Camera&
     // The last pass, measured over the budget: a finer lattice from here on
     // (the pixels done stay the reference's; the new lattices cover them all again).
     const auto newest = all_.newest_complete();
-    // Early in a stride, a pass well within it: a coarser lattice (fewer,
-    // larger passes; the time scaled by the rays is an overestimate).
+    // Passes over the budget (the median of the last three at this stride,
+    // or one over twice the budget): a finer lattice. Early in the first
+    // stride, a pass well within it: a coarser one (fewer, larger passes; the
+    // time scaled by the rays is an overestimate). One slow frame of a noisy
+    // machine must not restart the lattices, so never on one pass alone.
     const bool measured = !rest.reference_frame && newest && !rest.frames.empty() && newest->frame_id == rest.frames.back();
     const std::uint32_t s = pass_->stride;
-    const auto coarser_ms = [&] { return newest->slowest_ms * (s * s) / static_cast<double>((s - 1) * (s - 1)); };
-    if (measured && s < protocol::kMaxRefineStride && newest->slowest_ms > 1.15 * rest.budget_ms) {
-      const double finer = s * std::sqrt(newest->slowest_ms / (0.9 * rest.budget_ms));
+    if (measured) rest.stride_ms.push_back(newest->slowest_ms);
+    const auto& t = rest.stride_ms;
+    const bool over = measured && ((t.size() >= 3 && median(std::vector<double>(t.end() - 3, t.end())) > 1.15 * rest.budget_ms) ||
+                                   t.back() > 2.0 * rest.budget_ms);
+    const bool roomy = measured && !rest.went_finer && s > 1 && rest.since_switch <= 2 &&
+                       t.back() * (s * s) / static_cast<double>((s - 1) * (s - 1)) <= 0.9 * rest.budget_ms;
+    if (over && s < protocol::kMaxRefineStride) {
+      const double finer = s * std::sqrt(t.back() / (0.9 * rest.budget_ms));
       const auto f = static_cast<std::uint32_t>(std::ceil(finer - 1e-9));
       rest.stride = std::clamp(f, s + 1, protocol::kMaxRefineStride);
       rest.since_switch = 0;
+      rest.stride_ms.clear();
+      rest.went_finer = true;
       pass_ = protocol::RefinePass{0, rest.stride};
-    } else if (measured && s > 1 && rest.since_switch <= 2 && coarser_ms() <= 0.9 * rest.budget_ms) {
+    } else if (roomy) {
       rest.stride = s - 1;
       rest.since_switch = 0;
+      rest.stride_ms.clear();
       pass_ = protocol::RefinePass{0, rest.stride};
     } else {
       out.refined = rest.reference_frame.has_value();

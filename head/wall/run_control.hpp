@@ -41,9 +41,10 @@ class RunControl {
   // reference params instead of a controlled frame; any change drops back to
   // the controller's setting at once. A rest starts with the smallest stride
   // whose pass is expected within 0.9 x the budget on the slowest node (from
-  // the nodes' reference render times, else the cost models); a pass over
-  // 1.15 x the budget makes it finer, one well within it in a stride's first
-  // passes coarser (the pixels done stay the reference's either way).
+  // the nodes' reference render times, else the cost models); passes over
+  // 1.15 x the budget (the median of three, or one over twice it) make it
+  // finer, one well within it early in the first stride coarser (the pixels
+  // done stay the reference's either way).
   void set_refine(bool on) { refine_enabled_ = on; }
   bool refine_enabled() const { return refine_enabled_; }
   struct FramePlan {
@@ -96,6 +97,8 @@ class RunControl {
     std::vector<std::uint64_t> frames;           // its passes, in order
     std::vector<protocol::RefinePass> passes;    // ... and what each one was
     std::uint32_t since_switch = 0;              // passes asked at the current stride
+    std::vector<double> stride_ms;               // the slowest node's time of each measured pass at it
+    bool went_finer = false;                     // no way back to coarser after that (no oscillation)
     std::optional<std::uint64_t> reference_frame;  // the pass after which every pixel is the reference's
     double budget_ms = 0.0;
   };
