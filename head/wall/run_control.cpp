@@ -67,6 +67,20 @@ RenderParams RunControl::choose(const RenderParams& params, const WallSession& s
   return controller_->choose({params, *budget_, predict});
 }
 
+std::uint32_t next_refine_stride(std::uint32_t s, const std::vector<double>& t, std::uint32_t since_switch,
+                                 bool went_finer, double budget_ms) {
+  if (t.empty()) return s;
+  const bool over = (t.size() >= 3 && median(std::vector<double>(t.end() - 3, t.end())) > 1.15 * budget_ms) ||
+                    t.back() > 2.0 * budget_ms;
+  if (over && s < protocol::kMaxRefineStride) {
+    const auto f = static_cast<std::uint32_t>(std::ceil(s * std::sqrt(t.back() / (0.9 * budget_ms)) - 1e-9));
+    return std::clamp(f, s + 1, protocol::kMaxRefineStride);
+  }
+  const bool roomy = !went_finer && s > 1 && since_switch <= 2 &&
+                     t.back() * (s * s) / static_cast<double>((s - 1) * (s - 1)) <= 0.9 * budget_ms;
+  return roomy ? s - 1 : s;
+}
+
 RunControl::FramePlan RunControl::plan(const RenderParams& params, const Camera& camera, const TransferFunction& tf,
                                        const RenderParams& reference, const WallSession& session) {
   const Wanted wanted{params.to_json(), camera.to_json(), tf.to_json()};
@@ -102,26 +116,16 @@ RunControl::FramePlan RunControl::plan(const RenderParams& params, const Camera&
     // time scaled by the rays is an overestimate). One slow frame of a noisy
     // machine must not restart the lattices, so never on one pass alone.
     const bool measured = !rest.reference_frame && newest && !rest.frames.empty() && newest->frame_id == rest.frames.back();
-    const std::uint32_t s = pass_->stride;
     if (measured) rest.stride_ms.push_back(newest->slowest_ms);
-    const auto& t = rest.stride_ms;
-    const bool over = measured && ((t.size() >= 3 && median(std::vector<double>(t.end() - 3, t.end())) > 1.15 * rest.budget_ms) ||
-                                   t.back() > 2.0 * rest.budget_ms);
-    const bool roomy = measured && !rest.went_finer && s > 1 && rest.since_switch <= 2 &&
-                       t.back() * (s * s) / static_cast<double>((s - 1) * (s - 1)) <= 0.9 * rest.budget_ms;
-    if (over && s < protocol::kMaxRefineStride) {
-      const double finer = s * std::sqrt(t.back() / (0.9 * rest.budget_ms));
-      const auto f = static_cast<std::uint32_t>(std::ceil(finer - 1e-9));
-      rest.stride = std::clamp(f, s + 1, protocol::kMaxRefineStride);
+    const std::uint32_t next =
+        measured ? next_refine_stride(pass_->stride, rest.stride_ms, rest.since_switch, rest.went_finer, rest.budget_ms)
+                 : pass_->stride;
+    if (next != pass_->stride) {
+      rest.went_finer = rest.went_finer || next > pass_->stride;
+      rest.stride = next;
       rest.since_switch = 0;
       rest.stride_ms.clear();
-      rest.went_finer = true;
-      pass_ = protocol::RefinePass{0, rest.stride};
-    } else if (roomy) {
-      rest.stride = s - 1;
-      rest.since_switch = 0;
-      rest.stride_ms.clear();
-      pass_ = protocol::RefinePass{0, rest.stride};
+      pass_ = protocol::RefinePass{0, next};
     } else {
       out.refined = rest.reference_frame.has_value();
       pass_->pass = (pass_->pass + 1) % passes;  // after the last, again from the first: the image stays the reference

@@ -20,6 +20,17 @@
 
 namespace voltune {
 
+// The stride of a rest's next pass (RunControl::plan): from the slowest
+// node's times of the passes measured at the current stride (oldest first),
+// the passes asked at it, and whether the rest already went finer. Finer when
+// the median of the last three passes is over 1.15 x the budget or the last
+// over twice it (the new stride's pass scaled to 0.9 x the budget by its
+// rays); coarser by one in a stride's first three passes, unless the rest
+// went finer before, when the last pass scaled by the rays fits 0.9 x the
+// budget; else the same stride.
+std::uint32_t next_refine_stride(std::uint32_t stride, const std::vector<double>& stride_ms, std::uint32_t since_switch,
+                                 bool went_finer, double budget_ms);
+
 class RunControl {
  public:
   // nullptr when no step has a budget; an error naming the field or flag
@@ -43,8 +54,8 @@ class RunControl {
   // whose pass is expected within 0.9 x the budget on the slowest node (from
   // the nodes' reference render times, else the cost models); passes over
   // 1.15 x the budget (the median of three, or one over twice it) make it
-  // finer, one well within it early in the first stride coarser (the pixels
-  // done stay the reference's either way).
+  // finer, one well within it early in a stride coarser (never after going
+  // finer; the pixels done stay the reference's either way).
   void set_refine(bool on) { refine_enabled_ = on; }
   bool refine_enabled() const { return refine_enabled_; }
   struct FramePlan {

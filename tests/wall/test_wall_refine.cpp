@@ -14,6 +14,7 @@
 
 #include "common/record_store.hpp"
 #include "head/wall/run_command.hpp"
+#include "head/wall/run_control.hpp"
 #include "head/wall/session_script.hpp"
 #include "tests/wall/wall_fixture.hpp"
 
@@ -106,4 +107,29 @@ TEST_CASE("refine_at_rest must be a boolean", "[wall][refine]") {
                                     "s.json");
   REQUIRE_FALSE(s);
   CHECK(s.error().message == "s.json.refine_at_rest: must be true or false");
+}
+
+TEST_CASE("The refinement stride follows measured passes, not one slow frame", "[wall][refine]") {
+  const double budget = 40.0;
+  // Nothing measured yet, or passes within the budget: the same stride.
+  CHECK(next_refine_stride(5, {}, 0, false, budget) == 5);
+  CHECK(next_refine_stride(5, {30.0, 33.0, 35.0, 31.0}, 4, false, budget) == 5);
+  // One slow frame (but under twice the budget) is noise: no restart.
+  CHECK(next_refine_stride(5, {30.0, 70.0}, 2, false, budget) == 5);
+  CHECK(next_refine_stride(5, {30.0, 70.0, 32.0}, 3, false, budget) == 5);
+  // Three passes whose median is over 1.15 x the budget: finer, so the pass
+  // scaled by its rays fits 0.9 x the budget: 5 * sqrt(60 / 36) = 6.45 -> 7.
+  CHECK(next_refine_stride(5, {58.0, 61.0, 60.0}, 3, false, budget) == 7);
+  // One pass over twice the budget: at once, and never past the finest.
+  CHECK(next_refine_stride(5, {90.0}, 1, false, budget) == 8);
+  CHECK(next_refine_stride(8, {90.0, 95.0, 99.0}, 3, false, budget) == 8);
+  CHECK(next_refine_stride(3, {47.0, 47.0, 47.0}, 3, false, budget) == 4);  // 3 * sqrt(47 / 36) = 3.4
+  // Well within the budget early in a stride: coarser by one, when the
+  // coarser pass (scaled by 25 / 16 here) fits 0.9 x the budget ...
+  CHECK(next_refine_stride(5, {20.0}, 1, false, budget) == 4);
+  CHECK(next_refine_stride(5, {24.0}, 1, false, budget) == 5);  // 37.5 ms > 36 ms
+  // ... but not late in a stride, not after the rest went finer, not below 1.
+  CHECK(next_refine_stride(5, {20.0, 20.0, 20.0, 20.0}, 4, false, budget) == 5);
+  CHECK(next_refine_stride(5, {20.0}, 1, true, budget) == 5);
+  CHECK(next_refine_stride(1, {1.0}, 1, false, budget) == 1);
 }
