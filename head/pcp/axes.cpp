@@ -54,7 +54,7 @@ constexpr std::array<AxisDef, 2> kIdentityDefs{{
      [](const R& r, std::size_t) -> std::optional<double> { return static_cast<double>(r.frame_id); }},
 }};
 
-constexpr std::array<AxisDef, 13> kMeasureDefs{{
+constexpr std::array<AxisDef, 14> kMeasureDefs{{
     {AxisId::Util, "util", "util", "%", K::Continuous,
      [](const R& r, std::size_t) { return r.util; }},
     {AxisId::Samples, "samples", "samples", "", K::Continuous,
@@ -81,6 +81,8 @@ constexpr std::array<AxisDef, 13> kMeasureDefs{{
      [](const R& r, std::size_t) { return r.ssim; }},
     {AxisId::PredictedMs, "predicted_ms", "predicted time", "ms", K::Continuous,
      [](const R& r, std::size_t) { return r.predicted_ms; }},
+    {AxisId::RefinePass, "refine_pass", "refinement pass", "", K::Continuous,
+     [](const R& r, std::size_t) { return count(r.refine_pass); }},
 }};
 
 // The one list of axes: identity, the table's parameters, the measures.

@@ -53,8 +53,10 @@ enum class AxisId : std::uint8_t {
   Ssim,
   // the head's cost model (hidden by default)
   PredictedMs,
+  // refinement at rest: the pass of a refinement frame, none for others (hidden by default)
+  RefinePass,
 };
-inline constexpr std::size_t kAxisCount = static_cast<std::size_t>(AxisId::PredictedMs) + 1;
+inline constexpr std::size_t kAxisCount = static_cast<std::size_t>(AxisId::RefinePass) + 1;
 constexpr std::size_t index_of(AxisId id) { return static_cast<std::size_t>(id); }
 
 // The axis of a plotted parameter by its axis name ("sampleDist", "pregrad").

@@ -29,7 +29,7 @@ TEST_CASE("axis table covers every axis once, in id order", "[head.pcp]") {
     keys.insert(std::string(defs[i].key));
   }
   CHECK(keys.size() == kAxisCount);
-  CHECK(kAxisCount == 27);  // 13 metrics (predicted_ms last), 12 parameters, frame, node
+  CHECK(kAxisCount == 28);  // 14 metrics (predicted_ms, refine_pass last), 12 parameters, frame, node
   CHECK(axis_by_key("essGrid") == param_axis("essGrid"));
   CHECK(axis_by_key("pregrad") == param_axis("pregrad"));
   CHECK(axis_by_key("time_ms") == AxisId::TimeMs);
@@ -66,6 +66,13 @@ TEST_CASE("extract_values reads every axis of a record once", "[head.pcp]") {
   CHECK(extract_values(r, 3)[index_of(AxisId::PredictedMs)] == 9.5);
   CHECK(axis_by_key("predicted_ms") == AxisId::PredictedMs);
   CHECK_FALSE(default_axis_settings(AxisId::PredictedMs).visible);
+  CHECK(std::isnan(v[index_of(AxisId::RefinePass)]));  // not a refinement pass
+  MetricRecord pass = r;
+  pass.refine_pass = 7;
+  pass.refine_passes = 25;
+  CHECK(extract_values(pass, 3)[index_of(AxisId::RefinePass)] == 7.0);
+  CHECK(axis_by_key("refine_pass") == AxisId::RefinePass);
+  CHECK_FALSE(default_axis_settings(AxisId::RefinePass).visible);
 }
 
 TEST_CASE("default axis order and the visible subset", "[head.pcp]") {
