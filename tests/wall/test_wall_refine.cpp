@@ -52,11 +52,10 @@ TEST_CASE("At rest the wall refines to the reference and a move drops back at on
       // Frame 70, the first of the new path, starts where the rest was: still at rest.
       if (id == 70) continue;
       if (id <= 3 || id >= 71) {
+        // The controller's frame, not a pass of the reference (which setting
+        // it picks in the first frames is test_wall_control's subject).
         CHECK_FALSE(r->refine_pass.has_value());
-        // The tight budget's coarse setting (frame 1: the session's own, no model yet).
-        if (id != 1) {
-          CHECK((r->params.sample_dist > reference.sample_dist || r->params.image_factor > reference.image_factor));
-        }
+        CHECK_FALSE(r->params == reference);
         CHECK(std::isfinite(*r->psnr));
       } else {
         // Resting: pass k of 64 (the tightest stride), the reference's params.
