@@ -7,6 +7,7 @@
 #include <limits>
 #include <numeric>
 #include <span>
+#include <utility>
 #include <vector>
 
 #include <glm/geometric.hpp>
@@ -470,6 +471,10 @@ Result<FrameResult> RayCaster::render(const Camera& camera, const TileView& view
   VkPipeline raycast = raycast_.pipeline(spec_values(kRaycastConstants, RaycastKey{v, options.split_loop, options.footprint, direct}));
   VkPipeline upscale = upscale_.pipeline(spec_values(kUpscaleConstants, UpscaleKey{params.image_factor == 1.0, blended, options.interleave.has_value(), options.seed_refinement}));
 
+  // A frame that writes the accumulation leaves no seed behind if it fails
+  // (cut rays, a device error): the next pass then starts from a fresh seed.
+  std::optional<Seed> kept_seed;
+  if (options.seed_refinement || options.interleave) kept_seed = std::exchange(seed_, std::nullopt);
   VkCommandBuffer cmd = commands_.begin();
   timestamps_.reset(cmd);
   vkCmdFillBuffer(cmd, counters_.get(), 0, VK_WHOLE_SIZE, 0);
@@ -560,6 +565,7 @@ Result<FrameResult> RayCaster::render(const Camera& camera, const TileView& view
   result.timings.frame_ms = ms_since(start);
   result.timings.end_ns = monotonic_now_ns();
   if (options.seed_refinement) seed_ = Seed{camera, view, scene_serial_};
+  if (options.interleave) seed_ = kept_seed;  // the pass refined the seeded tile
   return result;
 }
 

@@ -33,6 +33,7 @@
 #include "common/gpu/window.hpp"
 #include "common/gpu/check.hpp"
 #include "head/gui/bookmarks.hpp"
+#include "head/gui/budget_panel.hpp"
 #include "head/gui/camera_control.hpp"
 #include "head/gui/gui_renderer.hpp"
 #include "head/gui/gui_script.hpp"
@@ -148,11 +149,6 @@ class GuiApp {
   void send_tf();
   void send_wall_plot();  // the plot on the wall's --plot-on nodes, when it changed
   void apply_wall_plot(const GuiAction::WallPlot& w);  // a script's wall_plot action
-  void hold_budget_panel();  // "hold budget": the controller sets sampleDist and imageFactor
-  void tune_panel();         // "tune to budget": the tuner on the current view
-  void apply_tune_result();  // a finished tune's choice as the user's parameters
-  std::uint64_t tunes_applied_ = 0;
-  void hold_budget(std::optional<double> budget_ms);
   void side_panel(const ScreenRect& area_rect, float width);
   void plot_window(const ScreenRect& area, const ScreenRect& preview);
   void go_back(const pcp::SelectedFrame& frame);
@@ -210,9 +206,7 @@ class GuiApp {
   ScreenRect plot_rect_, plot_window_rect_;
   bool plot_visible_ = false;
   WallPlotControl wall_plot_;          // the plot on the wall: nodes, rectangle, opacity
-  bool holding_budget_ = false;
-  bool refine_at_rest_ = true;  // the link starts with it on
-  float budget_ms_ = 100.0f;           // the slowest node's time_ms to hold
+  BudgetPanel budget_;                 // hold budget, refine at rest, tune to budget
   std::uint64_t wall_plot_frame_ = 0;  // the plot frame last sent to the wall's nodes
   bool wall_plot_sent_ = false;        // an overlay was sent this session (hiding must follow)
   std::uint64_t wall_plot_sends_ = 0;
@@ -384,15 +378,11 @@ void GuiApp::apply_script() {
     }
     if (a.node_bands) extras_.bands = *a.node_bands;
     if (a.wall_plot) apply_wall_plot(*a.wall_plot);
-    if (a.tune_budget) {
-      budget_ms_ = static_cast<float>(*a.tune_budget);
-      link_->start_tune(*a.tune_budget);
+    if (a.tune_budget) budget_.start_tune(*link_, *a.tune_budget);
+    if (a.refine_at_rest) budget_.set_refine_at_rest(*link_, *a.refine_at_rest);
+    if (a.hold_budget) {
+      budget_.hold(*link_, **a.hold_budget > 0.0 ? std::optional<double>(**a.hold_budget) : std::nullopt, status_);
     }
-    if (a.refine_at_rest) {
-      refine_at_rest_ = *a.refine_at_rest;
-      link_->set_refine_at_rest(refine_at_rest_);
-    }
-    if (a.hold_budget) hold_budget(**a.hold_budget > 0.0 ? std::optional<double>(**a.hold_budget) : std::nullopt);
     if (a.colour) {
       model_.set_colour_mode(*a.colour == "chronological" ? pcp::ColourMode::Chronological : pcp::ColourMode::ByNode);
     }
@@ -526,7 +516,7 @@ void GuiApp::side_panel(const ScreenRect& r, float width) {
     if (req.params_changed) link_->set_params(params_);
     if (req.capture_reference) link_->capture_reference();
     if (req.clear_measurements) link_->clear_measurements();
-    hold_budget_panel();
+    budget_.draw(*link_, status_);
   }
   if (ImGui::CollapsingHeader("Transfer function", ImGuiTreeNodeFlags_DefaultOpen)) {
     const TfEditorRequest req = tf_editor_panel(editor_, histogram_, tf_panel_);
@@ -795,15 +785,7 @@ nlohmann::json GuiApp::final_stats(const GuiRenderer& renderer) const {
   stats["validation_messages"] = renderer.validation_messages();
   stats["imgui_triangles_last_frame"] = ImGui::GetIO().MetricsRenderIndices / 3;
   stats["wall_plot"] = {{"sent", wall_plot_sends_}, {"last", wall_plot_last_}};
-  stats["hold_budget"] = holding_budget_ ? nlohmann::json(budget_ms_) : nlohmann::json(nullptr);
-  stats["refine_at_rest"] = refine_at_rest_;
-  {
-    const TuneStatus& t = link_->tune_status();
-    stats["tune"] = {{"finished", t.finished}, {"running", t.running}, {"found", t.found}, {"feasible", t.feasible},
-                     {"verified", t.verified}, {"cancelled", t.cancelled}, {"choice", t.choice.to_json()},
-                     {"worst_time_ms", t.worst_time_ms}, {"mssim", t.worst_mssim}, {"reference_ms", t.reference_ms},
-                     {"evaluations", t.evaluations}, {"frames", t.frames}, {"note", t.note}, {"error", t.error}};
-  }
+  budget_.add_stats(*link_, stats);
   stats["plot_scale"] = {{"rows", model_.lines().size()}, {"density", pcp_view_.density_shown()},
                          {"batched_releases", batch_.releases}, {"last_refresh_ms", batch_.last_refresh_ms},
                          {"density_bin_ms_last", pcp_view_.density().last_bin_ms()},
@@ -838,7 +820,10 @@ std::optional<int> GuiApp::frame(Window& window, GuiRenderer& renderer) {
   // After the last counted frame (--frames) the wall stops, so the screenshot shows those frames.
   link_->set_paused(view_.pause_wall || loop_.finish_frame.has_value());
   for (const std::uint64_t requested : link_->update(preview_width)) frame_poses_[requested] = control_.pose();
-  apply_tune_result();
+  if (auto tuned = budget_.take_tune_choice(*link_, status_)) {  // the tuner's choice: the user's setting now
+    params_ = *tuned;
+    link_->set_params(params_);
+  }
   while (frame_poses_.size() > 4096) frame_poses_.erase(frame_poses_.begin());
   records_ms_ = link_->timings().update_ms;
   const bool released = batch_records();
@@ -887,88 +872,6 @@ std::optional<int> GuiApp::frame(Window& window, GuiRenderer& renderer) {
     if (left > 0.5) std::this_thread::sleep_for(std::chrono::microseconds(static_cast<long>(left * 1000.0)));
   }
   return std::nullopt;
-}
-
-void GuiApp::hold_budget(std::optional<double> budget_ms) {
-  if (auto s = link_->set_budget(budget_ms); !s) {
-    status_ = s.error().message;
-    return;
-  }
-  holding_budget_ = budget_ms.has_value();
-  if (budget_ms) budget_ms_ = static_cast<float>(*budget_ms);
-}
-
-void GuiApp::tune_panel() {
-  const TuneStatus& t = link_->tune_status();
-  if (!t.running) {
-    if (ImGui::Button("tune to budget")) link_->start_tune(budget_ms_);
-    if (ImGui::IsItemHovered()) {
-      ImGui::SetTooltip("the tuner (docs/study.md) on this view: the setting with the best MS-SSIM whose slowest\n"
-                        "node's time_ms stays within the budget, measured on the wall (a few frames per point)");
-    }
-  } else {
-    if (ImGui::Button("cancel tune")) link_->cancel_tune();
-    ImGui::SameLine();
-    ImGui::TextDisabled("%zu of ~%zu points, %llu frames: %s", t.evaluations, t.estimated_evaluations,
-                        static_cast<unsigned long long>(t.frames), t.progress.c_str());
-  }
-  if (t.finished > 0 && !t.running) {
-    if (!t.error.empty()) {
-      ImGui::TextColored(ImVec4(1.0f, 0.4f, 0.4f, 1.0f), "tune: %s", t.error.c_str());
-    } else {
-      ImGui::TextDisabled("tuned%s: sampleDist %.2f, imageFactor %.2f, %.1f ms, MS-SSIM %.5f%s",
-                          t.cancelled ? " (cancelled)" : "", t.choice.sample_dist, t.choice.image_factor,
-                          t.worst_time_ms, t.worst_mssim,
-                          t.feasible ? (t.verified ? " (verified)" : "") : " (over the budget: not set)");
-    }
-  }
-}
-
-void GuiApp::apply_tune_result() {
-  // A new result: the choice becomes the user's setting (when it met the budget).
-  const TuneStatus& t = link_->tune_status();
-  if (t.finished == tunes_applied_ || t.running) return;
-  tunes_applied_ = t.finished;
-  if (!t.error.empty()) {
-    status_ = "tune to budget: " + t.error;
-  } else if (t.found) {
-    params_ = t.choice;
-    link_->set_params(params_);
-    status_ = "tuned: " + params_label(params_);
-  } else {
-    status_ = "tune to budget: no setting met the budget" + (t.note.empty() ? std::string() : ": " + t.note);
-  }
-}
-
-void GuiApp::hold_budget_panel() {
-  bool hold = holding_budget_;
-  if (ImGui::Checkbox("hold budget", &hold)) hold_budget(hold ? std::optional<double>(budget_ms_) : std::nullopt);
-  if (ImGui::IsItemHovered()) {
-    ImGui::SetTooltip("the controller (docs/study.md) picks sampleDist and imageFactor of every frame so the\n"
-                      "slowest node's time_ms stays at the budget, with the best expected MS-SSIM");
-  }
-  ImGui::SameLine();
-  ImGui::SetNextItemWidth(ImGui::GetContentRegionAvail().x * 0.5f);
-  if (ImGui::DragFloat("ms##budget", &budget_ms_, 1.0f, 1.0f, 10000.0f, "%.0f") && holding_budget_) {
-    hold_budget(static_cast<double>(budget_ms_));
-  }
-  tune_panel();
-  if (ImGui::Checkbox("refine at rest", &refine_at_rest_)) link_->set_refine_at_rest(refine_at_rest_);
-  if (ImGui::IsItemHovered()) {
-    ImGui::SetTooltip("while the budget is held and nothing changes, each frame renders the reference's rays\n"
-                      "on one pixel lattice of a stride x stride interleave (each pass within the budget):\n"
-                      "after stride^2 passes the wall shows the reference image; any change drops back at once");
-  }
-  if (const auto& st = link_->stats(); st.held_budget_ms) {
-    if (st.refined) {
-      ImGui::TextDisabled("  refined: the wall shows the reference (idle until a change)");
-    } else if (st.refine_pass) {
-      ImGui::TextDisabled("  refining: pass %u of %u (stride %u)", st.refine_pass->pass + 1,
-                          st.refine_pass->stride * st.refine_pass->stride, st.refine_pass->stride);
-    } else {
-      ImGui::TextDisabled("  held: sampleDist %.2f, imageFactor %.2f", st.held_sample_dist, st.held_image_factor);
-    }
-  }
 }
 
 void GuiApp::apply_wall_plot(const GuiAction::WallPlot& w) {

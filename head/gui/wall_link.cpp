@@ -192,16 +192,16 @@ void WallLink::run() {
     } else if (session_->live_nodes() == 0 || paused) {
       session_->pump(kTurn);  // hellos, heartbeats, the records of the last frames
     }
-    std::optional<double> tune;
     if (!session_->frame_pending() && session_->live_nodes() > 0 && !paused) {
-      std::lock_guard lock(mutex_);
-      tune = std::exchange(tune_pending_, std::nullopt);
-    }
-    if (tune) {
-      run_tune(*tune);
-      continue;
-    }
-    if (!session_->frame_pending() && session_->live_nodes() > 0 && !paused) {
+      std::optional<double> tune;
+      {
+        std::lock_guard lock(mutex_);
+        tune = std::exchange(tune_pending_, std::nullopt);
+      }
+      if (tune) {  // between frames: the tuner asks its own
+        run_tune(*tune);
+        continue;
+      }
       std::optional<protocol::State> state;
       std::optional<std::pair<std::vector<std::string>, PlotOverlay>> overlay;
       std::optional<std::optional<double>> budget;
@@ -444,7 +444,9 @@ void WallLink::cancel_tune() {
 }
 
 void WallLink::run_tune(double budget_ms) {
-  // The controller would fight the tuner over the parameters: let go first.
+  // The controller would fight the tuner over the parameters: it pauses,
+  // and holds its budget again afterwards (from the setting the GUI then
+  // makes the user's), so "hold budget" stays what the panel says.
   const bool was_holding = control_ != nullptr;
   control_.reset();
   protocol::State base;
@@ -458,7 +460,7 @@ void WallLink::run_tune(double budget_ms) {
     tune_shared_.finished = finished;
     tune_shared_.progress = "starting";
   }
-  if (was_holding) on_log("head", "tune to budget: the held budget is let go while the tuner measures");
+  if (was_holding) on_log("head", "tune to budget: the held budget pauses while the tuner measures");
   sweep::WallScene scene{base.volume, base.transfer_function, base.reference_params, {"current view"}, {base.camera}};
   sweep::WallMeasurer measurer(*session_, scene);
   measurer_ = &measurer;
@@ -502,6 +504,7 @@ void WallLink::run_tune(double budget_ms) {
   // The wall shows the tuner's last setting: the user's state again with the
   // next frame (the GUI then sets the choice as the user's parameters).
   dirty_ = true;
+  if (was_holding && !budget_pending_) budget_pending_ = held_budget_;
 }
 
 void WallLink::set_refine_at_rest(bool on) {

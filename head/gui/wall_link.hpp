@@ -133,7 +133,7 @@ class WallLink {
   Status set_budget(std::optional<double> budget_ms);
   // Tune to budget: the tuner (head/study/tuner.hpp, default grid) on the
   // current view and parameters under `budget_ms`, on the wall thread (its
-  // own frames; a held budget is let go first). The result comes back in
+  // own frames; a held budget pauses meanwhile and holds again after). The result comes back in
   // tune_status(); the GUI then sets the choice. cancel_tune(): stop after
   // the current measurement (the result has the best so far).
   void start_tune(double budget_ms);

@@ -107,8 +107,6 @@ RunControl::FramePlan RunControl::plan(const RenderParams& params, const Camera&
   } else {
     Rest& rest = rests_.back();
     const std::uint32_t passes = pass_->stride * pass_->stride;
-    // The last pass, measured over the budget: a finer lattice from here on
-    // (the pixels done stay the reference's; the new lattices cover them all again).
     const auto newest = all_.newest_complete();
     // Passes over the budget (the median of the last three at this stride,
     // or one over twice the budget): a finer lattice. Early in the first
@@ -181,7 +179,7 @@ void RunControl::frame_asked(std::uint64_t frame_id) {
     rest.frames.push_back(frame_id);
     rest.passes.push_back(*pass_);
     if (++rest.since_switch == rest.stride * rest.stride && !rest.reference_frame) rest.reference_frame = frame_id;
-    pass_rest_[frame_id] = rests_.size() - 1;
+    pass_rest_[frame_id] = {rests_.size() - 1, rest.frames.size() - 1};
     pending_is_pass_ = false;
     return;
   }
@@ -203,17 +201,15 @@ void RunControl::observe(const MetricRecord& record) {
   all_.add(record);
   // What a lattice ray costs against a reference ray: a pass's slowest node
   // against the slowest reference render, for the next rest's stride.
-  if (const auto it = pass_rest_.find(record.frame_id); it != pass_rest_.end()) {
-    const auto f = all_.newest_complete();
-    const auto k = std::find(rests_[it->second].frames.begin(), rests_[it->second].frames.end(), record.frame_id);
-    if (f && f->frame_id == record.frame_id && !reference_ms_.empty()) {
-      double slowest_reference = 0.0;
-      for (const auto& [node, ms] : reference_ms_) slowest_reference = std::max(slowest_reference, ms);
-      const std::uint32_t s = rests_[it->second].passes[k - rests_[it->second].frames.begin()].stride;
-      if (slowest_reference > 0.0) {
-        lattice_cost_ = std::clamp(0.5 * lattice_cost_ + 0.5 * f->slowest_ms * s * s / slowest_reference, 0.25, 16.0);
-      }
-    }
+  const auto it = pass_rest_.find(record.frame_id);
+  if (it == pass_rest_.end()) return;
+  const auto f = all_.newest_complete();
+  if (!f || f->frame_id != record.frame_id) return;  // not the record that completes the pass
+  double slowest_reference = 0.0;
+  for (const auto& [node, ms] : reference_ms_) slowest_reference = std::max(slowest_reference, ms);
+  const std::uint32_t s = rests_[it->second.rest].passes[it->second.index].stride;
+  if (slowest_reference > 0.0) {
+    lattice_cost_ = std::clamp(0.5 * lattice_cost_ + 0.5 * f->slowest_ms * s * s / slowest_reference, 0.25, 16.0);
   }
 }
 

@@ -57,7 +57,6 @@ class RunControl {
   // finer, one well within it early in a stride coarser (never after going
   // finer; the pixels done stay the reference's either way).
   void set_refine(bool on) { refine_enabled_ = on; }
-  bool refine_enabled() const { return refine_enabled_; }
   struct FramePlan {
     RenderParams params;                         // the state's params for the frame
     std::optional<protocol::RefinePass> refine;  // a refinement pass, or a frame of params
@@ -103,7 +102,7 @@ class RunControl {
   struct Rest {
     Clock::time_point start;       // when its first pass was asked
     std::uint32_t first_stride = 1;
-    std::uint32_t stride = 1;      // the current one (a pass over the budget makes it finer)
+    std::uint32_t stride = 1;      // the current one (next_refine_stride changes it)
     std::optional<std::uint64_t> frame_before;  // the controlled frame it refines
     std::vector<std::uint64_t> frames;           // its passes, in order
     std::vector<protocol::RefinePass> passes;    // ... and what each one was
@@ -121,8 +120,7 @@ class RunControl {
   double lattice_cost_ = 1.5;                   // pass time x stride^2 / reference time (learned)
   std::vector<Rest> rests_;
   std::optional<protocol::RefinePass> pass_;  // the last pass asked while resting
-  std::uint64_t pending_pass_frame_ = 0;      // set by plan, taken by frame_asked
-  bool pending_is_pass_ = false;
+  bool pending_is_pass_ = false;             // set by plan, taken by frame_asked
   struct Wanted {
     nlohmann::json params, camera, tf;
     bool operator==(const Wanted&) const = default;
@@ -131,7 +129,10 @@ class RunControl {
   std::optional<std::uint64_t> last_controlled_frame_;
   RenderParams last_chosen_;
   std::map<std::uint64_t, Clock::time_point> done_at_;
-  std::map<std::uint64_t, std::size_t> pass_rest_;  // frame -> rest index
+  struct PassOf {
+    std::size_t rest, index;  // rests_[rest].frames[index] is the frame
+  };
+  std::map<std::uint64_t, PassOf> pass_rest_;
 };
 
 }  // namespace voltune
