@@ -4,7 +4,9 @@
 # the test's own (free ports, own run folder).
 #   a) start (captured with $(...): returns promptly), double start, status
 #   b) two different sessions in a row on the same daemons: each renders its own
-#      scene (records, and pixels equal to the same script on fresh daemons)
+#      scene (records, and pixels equal to the same script on fresh daemons);
+#      then a third under a budget that rests: refinement passes end on every
+#      tile's reference (PSNR inf), and the next session renders its own scene
 #   c) a head killed (SIGKILL) mid-run, then another scene: only its records
 #   d) stop: no daemon left (by pid and by /proc cmdline), pid files removed
 #   e) stale pid files (an unrelated live process, a dead pid): reported,
@@ -140,6 +142,12 @@ cat >"$tmp/E.json" <<'EOF'
 {"volume": "jet:64x32x32", "transfer_function": "jet", "camera": "orbit:30,20", "params": {"sampleDist": 0.75},
  "steps": [{"name": "e", "frames": 3}]}
 EOF
+cat >"$tmp/R.json" <<'EOF'
+{"volume": "ml:64", "transfer_function": "ct-bone", "camera": "orbit:25,15", "params": {"sampleDist": 1},
+ "budget_ms": 0.001, "refine_at_rest": true,
+ "steps": [{"name": "move", "camera_path": ["orbit:15,15", "orbit:25,15"], "frames": 2},
+           {"name": "rest", "camera": "orbit:25,15", "capture_reference": "every_frame", "frames": 66}]}
+EOF
 echo "wall $wall (ports $p1/$p2), run folder $VOLTUNE_WALL_RUN_DIR"
 
 case_start a "start captured with \$(...), double start, status"
@@ -172,6 +180,20 @@ lw 30 "$wall" status
 case_start b "sessions A then B on the same daemons (B's pixels are checked in e, on fresh daemons)"
 head_run "$tmp/A.json" "$tmp/D1" && check_records "$tmp/D1" "$tmp/A.json" 3
 head_run "$tmp/B.json" "$tmp/D2" && check_records "$tmp/D2" "$tmp/B.json" 3
+if head_run "$tmp/R.json" "$tmp/D3"; then
+  msg=$(python3 - "$tmp/D3/metrics.jsonl" <<'EOF'
+import json, sys
+recs = [json.loads(l) for l in open(sys.argv[1])]
+passes = [r for r in recs if r["refine_pass"] is not None]
+last = [r for r in passes if r["refine_pass"] == 63]
+if len(passes) != 2 * 66: print(f"{len(passes)} refinement records, expected {2 * 66}")
+elif sorted(r["node"] for r in last) != ["left", "right"]: print(f"no pass 63 on both nodes: {[r['node'] for r in last]}")
+elif any(r["psnr"] != "inf" for r in last): print(f"after the last pass PSNR {[r['psnr'] for r in last]}, expected inf")
+elif any(r["volume"] != "ml:64" or r["transfer_function"] != "ct-bone" for r in recs): print("records of another scene")
+EOF
+) || msg="cannot read $tmp/D3/metrics.jsonl"
+  [ -z "$msg" ] && echo "    refinement at rest on the kept daemons: 66 passes, the reference after pass 63" || fail "$msg"
+fi
 [ "$(daemons_of "$wall" | sort | tr '\n' ' ')" = "$first" ] || fail "the daemons did not survive the sessions"
 
 case_start c "a head killed mid-run, then a new session with another scene"
