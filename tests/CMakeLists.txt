@@ -34,6 +34,10 @@ set_tests_properties(cli.export-compare PROPERTIES TIMEOUT 120 LABELS cli)
 add_test(NAME cli.bench COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/cli/bench_cli.sh"
          $<TARGET_FILE:voltune-display> "${PROJECT_SOURCE_DIR}")
 set_tests_properties(cli.bench PROPERTIES TIMEOUT 120 LABELS cli)
+# scripts/gpu-wall-bench.sh (the whole wall on one GPU, issue 14) on lavapipe at --scale 40.
+add_test(NAME cli.gpu-wall-bench COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/cli/gpu_wall_bench_cli.sh"
+         "${PROJECT_SOURCE_DIR}" "${PROJECT_BINARY_DIR}")
+set_tests_properties(cli.gpu-wall-bench PROPERTIES TIMEOUT 300 LABELS cli)
 add_test(NAME cli.export-tf COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/cli/export_tf_cli.sh"
          $<TARGET_FILE:voltune-display>)
 set_tests_properties(cli.export-tf PROPERTIES TIMEOUT 120 LABELS cli)
