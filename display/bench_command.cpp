@@ -32,7 +32,7 @@ CLI::App* add_bench_command(CLI::App& app, BenchCommandOptions& o) {
                   "without dashes (each of the Render parameters below: no-shading, no-ess-grid, no-opacity-table, ...), a choice by name "
                   "(auto, central, precomputed), or all, plain, no-skip (no ess, adaptive, essGrid), paper (x n rule, "
                   "no essGrid, central gradients, opacity corrected per sample), no-counters, no-balance (identity workgroup order), split-loop "
-                  "(search and composite in separate loops), row-lanes (8 invocations = a row of 8 pixels, not 4 x 2)")
+                  "(search and composite in separate loops), row-lanes (8 invocations = a row of 8 pixels, not 4 x 2), pow-shininess (the highlight through pow even for a power-of-two shininess)")
       ->capture_default_str();
   cmd->add_option("--json", o.json_out, "Also write the figures as JSON");
   cmd->add_option("--device", o.gpu.device, "Vulkan device: index or name substring");
@@ -43,7 +43,8 @@ CLI::App* add_bench_command(CLI::App& app, BenchCommandOptions& o) {
 namespace {
 
 // Modifiers beyond the table's switches and choices.
-constexpr const char* kBenchModifiers = "all, plain, no-skip, paper, no-counters, no-balance, split-loop, row-lanes";
+constexpr const char* kBenchModifiers =
+    "all, plain, no-skip, paper, no-counters, no-balance, split-loop, row-lanes, pow-shininess";
 
 // A table switch by its flag without dashes ("no-ess-grid"), or a choice by
 // name ("central"): the same spelling as the render command's flags.
@@ -93,6 +94,8 @@ Status apply_modifier(const std::string& m, Variant& v) {
     v.options.split_loop = true;
   } else if (m == "row-lanes") {
     v.options.footprint = false;
+  } else if (m == "pow-shininess") {
+    v.options.general_shininess = true;
   } else {
     std::string known;
     for (const auto& row : render_param_table()) {

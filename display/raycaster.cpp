@@ -468,7 +468,10 @@ Result<FrameResult> RayCaster::render(const Camera& camera, const TileView& view
   const bool direct = result.grid.width == view.tile.width && result.grid.height == view.tile.height &&
                       result.grid.origin_x == view.tile.x && result.grid.origin_y == view.tile.y && !blended &&
                       !options.interleave;
-  VkPipeline raycast = raycast_.pipeline(spec_values(kRaycastConstants, RaycastKey{v, options.split_loop, options.footprint, direct}));
+  const std::int32_t squarings =
+      v.shading && !options.general_shininess ? shininess_squarings(params.lighting.shininess) : -1;
+  VkPipeline raycast = raycast_.pipeline(
+      spec_values(kRaycastConstants, RaycastKey{v, options.split_loop, options.footprint, direct, squarings}));
   VkPipeline upscale = upscale_.pipeline(spec_values(kUpscaleConstants, UpscaleKey{params.image_factor == 1.0, blended, options.interleave.has_value(), options.seed_refinement}));
 
   // A frame that writes the accumulation leaves no seed behind if it fails

@@ -66,6 +66,9 @@ struct RenderOptions {
   // Each run of 8 invocations (llvmpipe's subgroup) covers 4 x 2 pixels, not
   // a row of 8: nearer rays, less lockstep waste (measured 2.5 %, docs/performance.md).
   bool footprint = true;
+  // Bench and tests only: the highlight through pow even when shininess is a
+  // power of two (which otherwise compiles to squarings; shininess_squarings).
+  bool general_shininess = false;
   Blend blend;               // edge-blend ramps of the tile (wall overlaps); none by default
   // Tests only: the 64-bit counters start at this value instead of 0, so a
   // cheap frame can show that the totals carry past 2^32 (docs/robustness.md).

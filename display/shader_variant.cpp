@@ -71,4 +71,12 @@ VariantChoice choose_variant(const RenderParams& params, const TransferFunction&
   return c;
 }
 
+std::int32_t shininess_squarings(double shininess) {
+  double power = 1.0;
+  for (std::int32_t k = 0; k <= 8; ++k, power *= 2.0) {
+    if (shininess == power) return k;
+  }
+  return -1;
+}
+
 }  // namespace voltune

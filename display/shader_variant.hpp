@@ -36,6 +36,9 @@ struct RaycastKey {
   bool split_loop = false;  // search and composite in separate loops (bench only)
   bool footprint = true;    // runs of 8 invocations cover 4 x 2 pixels
   bool direct = false;      // image factor 1 without blending: the ray caster writes the tile's pixels
+  // Blinn-Phong's highlight n.l^shininess as k squarings when shininess is
+  // 2^k (k <= 8), -1: the general pow (shininess_squarings below).
+  std::int32_t shininess_squarings = -1;
 };
 struct UpscaleKey {
   bool identity = false;  // image factor 1: one sample per pixel
@@ -46,35 +49,37 @@ struct UpscaleKey {
 
 // The specialization constants of a shader, in one list: the constant_id and
 // the name the shader declares (layout(constant_id = N) const bool NAME) and
-// the value for a key. The compute program takes its ids from the list and
-// every pipeline its values; tests/display/test_spec_constants.cpp checks
-// the list against the shader sources.
+// the value for a key (a bool's 0 or 1, an int's bits). The compute program
+// takes its ids from the list and every pipeline its values;
+// tests/display/test_spec_constants.cpp checks the list against the shader sources.
 template <class Key>
 struct SpecConstant {
   std::uint32_t id;
   std::string_view name;
-  bool (*value)(const Key&);
+  std::uint32_t (*value)(const Key&);
 };
 
 inline constexpr SpecConstant<RaycastKey> kRaycastConstants[] = {
-    {0, "kShading", [](const RaycastKey& k) { return k.variant.shading; }},
-    {1, "kErt", [](const RaycastKey& k) { return k.variant.ert; }},
-    {2, "kEss", [](const RaycastKey& k) { return k.variant.ess; }},
-    {3, "kAdaptive", [](const RaycastKey& k) { return k.variant.adaptive; }},
-    {4, "kCounters", [](const RaycastKey& k) { return k.variant.counters; }},
-    {5, "kEssGrid", [](const RaycastKey& k) { return k.variant.ess_grid; }},
-    {6, "kPregrad", [](const RaycastKey& k) { return k.variant.pregrad; }},
-    {7, "kSplit", [](const RaycastKey& k) { return k.split_loop; }},
-    {8, "kFootprint", [](const RaycastKey& k) { return k.footprint; }},
-    {9, "kDirect", [](const RaycastKey& k) { return k.direct; }},
-    {10, "kOpacityTable", [](const RaycastKey& k) { return k.variant.opacity_table; }},
-    {11, "kPreintegrated", [](const RaycastKey& k) { return k.variant.preintegrated; }},
+    {0, "kShading", [](const RaycastKey& k) -> std::uint32_t { return k.variant.shading; }},
+    {1, "kErt", [](const RaycastKey& k) -> std::uint32_t { return k.variant.ert; }},
+    {2, "kEss", [](const RaycastKey& k) -> std::uint32_t { return k.variant.ess; }},
+    {3, "kAdaptive", [](const RaycastKey& k) -> std::uint32_t { return k.variant.adaptive; }},
+    {4, "kCounters", [](const RaycastKey& k) -> std::uint32_t { return k.variant.counters; }},
+    {5, "kEssGrid", [](const RaycastKey& k) -> std::uint32_t { return k.variant.ess_grid; }},
+    {6, "kPregrad", [](const RaycastKey& k) -> std::uint32_t { return k.variant.pregrad; }},
+    {7, "kSplit", [](const RaycastKey& k) -> std::uint32_t { return k.split_loop; }},
+    {8, "kFootprint", [](const RaycastKey& k) -> std::uint32_t { return k.footprint; }},
+    {9, "kDirect", [](const RaycastKey& k) -> std::uint32_t { return k.direct; }},
+    {10, "kOpacityTable", [](const RaycastKey& k) -> std::uint32_t { return k.variant.opacity_table; }},
+    {11, "kPreintegrated", [](const RaycastKey& k) -> std::uint32_t { return k.variant.preintegrated; }},
+    {12, "kShininessSquarings",
+     [](const RaycastKey& k) -> std::uint32_t { return static_cast<std::uint32_t>(k.shininess_squarings); }},
 };
 inline constexpr SpecConstant<UpscaleKey> kUpscaleConstants[] = {
-    {0, "kIdentity", [](const UpscaleKey& k) { return k.identity; }},
-    {1, "kBlend", [](const UpscaleKey& k) { return k.blend; }},
-    {2, "kInterleave", [](const UpscaleKey& k) { return k.interleave; }},
-    {3, "kSeed", [](const UpscaleKey& k) { return k.seed; }},
+    {0, "kIdentity", [](const UpscaleKey& k) -> std::uint32_t { return k.identity; }},
+    {1, "kBlend", [](const UpscaleKey& k) -> std::uint32_t { return k.blend; }},
+    {2, "kInterleave", [](const UpscaleKey& k) -> std::uint32_t { return k.interleave; }},
+    {3, "kSeed", [](const UpscaleKey& k) -> std::uint32_t { return k.seed; }},
 };
 
 template <class Key, std::size_t N>
@@ -86,7 +91,7 @@ std::vector<std::uint32_t> spec_ids(const SpecConstant<Key> (&list)[N]) {
 template <class Key, std::size_t N>
 std::vector<std::uint32_t> spec_values(const SpecConstant<Key> (&list)[N], const Key& key) {
   std::vector<std::uint32_t> values;
-  for (const auto& c : list) values.push_back(c.value(key) ? 1u : 0u);
+  for (const auto& c : list) values.push_back(c.value(key));
   return values;
 }
 
@@ -103,5 +108,10 @@ struct VariantContext {
 };
 
 VariantChoice choose_variant(const RenderParams& params, const TransferFunction& tf, const VariantContext& context);
+
+// k when shininess is exactly 2^k with k in [0, 8], else -1. x^(2^k) by k
+// squarings is exact to rounding and measured 4.5 % faster per frame than
+// pow's exp2(log2) on llvmpipe at the default 32 (docs/performance.md).
+std::int32_t shininess_squarings(double shininess);
 
 }  // namespace voltune

@@ -29,7 +29,7 @@ data="../shared/data"
 mkdir -p "$out"
 
 # The frame of issue 8 and the full lever table.
-levers="all,paper,no-shading,no-ert,no-ess,no-adaptive,no-ess-grid,no-skip,central,no-opacity-table,preintegrated,no-counters,split-loop,row-lanes,no-balance,plain"
+levers="all,paper,no-shading,no-ert,no-ess,no-adaptive,no-ess-grid,no-skip,central,no-opacity-table,preintegrated,pow-shininess,no-counters,split-loop,row-lanes,no-balance,plain"
 # Effects the scene drops must cost nothing: with an opaque transfer function
 # ESS, backtracking and the grid compile out, so "all" and the variant that
 # asks for none of them are the same pipeline.

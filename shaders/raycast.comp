@@ -39,6 +39,10 @@ layout(constant_id = 10) const bool kOpacityTable = true;
 // sampleDist 4: over several voxels the field is far from linear).
 layout(constant_id = 11) const bool kPreintegrated = false;
 const float kPreintSize = 256.0;  // kPreintegrationSize (display/raycast_interface.hpp)
+// k >= 0: shininess is 2^k, and the highlight n.l^shininess is k squarings
+// (exact to rounding) instead of pow's exp2(log2), 4.5 % of a default frame
+// on llvmpipe; -1: pow (display/shader_variant.hpp, shininess_squarings).
+layout(constant_id = 12) const int kShininessSquarings = -1;
 
 layout(set = 0, binding = BINDING_VOLUME) uniform sampler3D volume_tex;
 layout(set = 0, binding = BINDING_TF) uniform sampler1D tf_tex;
@@ -99,7 +103,12 @@ vec3 shade(vec3 colour, vec3 g, vec3 dir) {
   const float ndl = abs(dot(g / len, dir));
   // pow(0, y) is undefined for y <= 0 in GLSL: shininess is >= 1 (validate())
   // and |n.l| = 0 gives no highlight, as x^y -> 0 for y > 0.
-  const float highlight = ndl > 0.0 ? pow(ndl, frame.lighting.w) : 0.0;
+  float highlight = ndl;
+  if (kShininessSquarings >= 0) {
+    for (int i = 0; i < kShininessSquarings; ++i) highlight *= highlight;
+  } else {
+    highlight = ndl > 0.0 ? pow(ndl, frame.lighting.w) : 0.0;
+  }
   return colour * (frame.lighting.x + frame.lighting.y * ndl) + vec3(frame.lighting.z * highlight);
 }
 

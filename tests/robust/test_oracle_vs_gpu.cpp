@@ -393,6 +393,40 @@ TEST_CASE("lavapipe's UNORM8 filter returns 8-bit results", "[robust]") {
   REQUIRE_NO_VALIDATION_MESSAGES();
 }
 
+TEST_CASE("Squarings for a power-of-two shininess match pow", "[robust]") {
+  // shininess 2^k compiles to k squarings (display/shader_variant.hpp); the
+  // general path is pow's exp2(log2). Both against each other and the oracle,
+  // on a shaded ml with highlights, default levers (precomputed gradients).
+  const Volume vol = load_or_fail("ml:32");
+  const TransferFunction tf = preset_or_fail("ml");
+  RayCaster& caster = caster_with(vol, tf);
+  const auto view = whole_image(96, 96);
+  for (double shininess : {1.0, 8.0, 32.0, 256.0}) {
+    RenderParams p;
+    p.lighting.shininess = shininess;
+    p.lighting.specular = 1.0;  // highlights large enough to see a difference
+    RenderOptions general;
+    general.general_shininess = true;
+    const FrameResult squared = render_or_fail(caster, orbit(vol, 30, 20), view, p);
+    const FrameResult powed = render_or_fail(caster, orbit(vol, 30, 20), view, p, general);
+    const ImageDiff d = compare(squared.image, powed.image);
+    INFO("shininess " << shininess << ": max difference " << d.max_abs << ", " << d.differing_pixels
+                      << " pixels differ");
+    CHECK(d.max_abs <= 1);
+    REQUIRE(squared.counters);
+    REQUIRE(powed.counters);
+    CHECK(squared.counters->samples == powed.counters->samples);
+  }
+  // Shading through the oracle's float64 pow, default levers aside: plain params.
+  for (double shininess : {4.0, 64.0}) {
+    RenderParams p = plain(true);
+    p.lighting.shininess = shininess;
+    p.lighting.specular = 1.0;
+    compare_all(vol, tf, orbit(vol, 30, 20), view, p, "ml:32 shininess " + std::to_string(shininess));
+  }
+  REQUIRE_NO_VALIDATION_MESSAGES();
+}
+
 TEST_CASE("Shininess below 1 is rejected, and a normal perpendicular to the ray has no highlight", "[robust]") {
   // Was a known issue: RenderParams accepted shininess 0, and at |n.l| = 0
   // exactly the shader evaluated pow(0.0, 0.0), which GLSL leaves undefined
