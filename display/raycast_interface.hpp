@@ -17,6 +17,7 @@ inline constexpr std::uint32_t kOccupancy = 6;
 inline constexpr std::uint32_t kGradient = 7;
 inline constexpr std::uint32_t kPreintegration = 8;
 inline constexpr std::uint32_t kAccumulation = 9;
+inline constexpr std::uint32_t kCamera = 10;  // FrameUniforms' first 64 bytes as a storage buffer (raycast_interface.glsl)
 }  // namespace binding
 
 struct alignas(16) Float4 { float x = 0, y = 0, z = 0, w = 0; };
@@ -34,6 +35,9 @@ struct FrameUniforms {
   Float4 gradient_map;
 };
 static_assert(sizeof(FrameUniforms) == 21 * 16);
+// The camera block of the shader (binding kCamera) reads these as its four vec4s.
+static_assert(offsetof(FrameUniforms, eye) == 0 && offsetof(FrameUniforms, forward) == 16 &&
+              offsetof(FrameUniforms, right) == 32 && offsetof(FrameUniforms, up) == 48);
 static_assert(offsetof(FrameUniforms, brick_map) == 18 * 16);
 static_assert(offsetof(FrameUniforms, gradient_map) == 20 * 16);
 static_assert(offsetof(FrameUniforms, march) == 12 * 16);

@@ -33,6 +33,7 @@ constexpr vk::BindingDecl kBindings[] = {
     {binding::kGradient, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, "gradient"},
     {binding::kPreintegration, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, "preintegration"},
     {binding::kOutput, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, "output"},
+    {binding::kCamera, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, "camera"},
 };
 constexpr vk::BindingDecl kUpscaleBindings[] = {
     {binding::kFrame, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, "frame"},
@@ -96,12 +97,14 @@ RayCaster::RayCaster(vk::Device& device)
                                                   "raycaster.linear_clamp"})),
       util_(make_util_sampler(device.info())),
       clock_(device) {
-  uniforms_ = vk::create_buffer(device, {sizeof(FrameUniforms), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT,
+  // Also a storage buffer: the ray caster reads the camera from it (binding::kCamera).
+  uniforms_ = vk::create_buffer(device, {sizeof(FrameUniforms), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT | VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
                                          vk::MemoryDomain::Upload, "raycaster.uniforms"});
   counters_ = vk::create_buffer(device, {kCounterSlots * kCounterSlotBytes,
                                          VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
                                          vk::MemoryDomain::Readback, "raycaster.counters"});
   raycast_.bind_buffer(binding::kFrame, uniforms_.get());
+  raycast_.bind_buffer(binding::kCamera, uniforms_.get());
   raycast_.bind_buffer(binding::kCounters, counters_.get());
   upscale_.bind_buffer(binding::kFrame, uniforms_.get());
   // Until a volume and transfer function arrive: one occupied brick and a

@@ -165,8 +165,8 @@ void main() {
                           ? vec2(((k / kRefineBlock) * frame.misc.z + block_offset) * kRefineBlock + k % kRefineBlock) + 0.5
                           : (vec2(k) + 0.5) * frame.march.w;
     const vec2 ndc = vec2(2.0 * wall.x / float(frame.grid.x) - 1.0, 1.0 - 2.0 * wall.y / float(frame.grid.y));
-    const vec3 dir = normalize(frame.forward.xyz + ndc.x * frame.right.xyz + ndc.y * frame.up.xyz);
-    const vec3 origin = frame.eye.xyz;
+    const vec3 dir = normalize(camera.forward.xyz + ndc.x * camera.right.xyz + ndc.y * camera.up.xyz);
+    const vec3 origin = camera.eye.xyz;
     float t0, t1;
     if (intersect_box(origin, dir, t0, t1)) {
       t0 = max(t0, 0.0);

@@ -14,6 +14,7 @@
 #define BINDING_GRADIENT 7
 #define BINDING_PREINT 8
 #define BINDING_ACCUM 9
+#define BINDING_CAMERA 10
 
 // Pixels per side of a refinement lattice's blocks (kRefineBlock in common/refinement.hpp).
 const uint kRefineBlock = 4u;
@@ -41,6 +42,19 @@ layout(std140, set = 0, binding = BINDING_FRAME) uniform Frame {
   uvec4 bricks;       // xyz: bricks per axis of the occupancy grid
   vec4 gradient_map;  // x scale, y bias: stored gradient channel -> central difference (normalised)
 } frame;
+
+// The camera again, the first 64 bytes of the same buffer read as a storage
+// buffer: lavapipe inlines uniform-buffer values that decide a branch and
+// compiles a shader variant per value set, so with the eye read from `frame`
+// every new camera position compiled the ray caster again (about 270 ms a
+// frame on the 5-node wall while flying; docs/performance.md). Storage-buffer
+// values are never inlined.
+layout(std430, set = 0, binding = BINDING_CAMERA) readonly buffer Camera {
+  vec4 eye;
+  vec4 forward;
+  vec4 right;
+  vec4 up;
+} camera;
 
 // Exact 64-bit counters of one frame (see docs/metrics.md), in
 // COUNTER_SLOTS copies of 64 bytes that the host adds up: workgroups spread

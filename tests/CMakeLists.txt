@@ -153,6 +153,13 @@ add_test(NAME wall.run-cli COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/wall/run_cli_tes
          $<TARGET_FILE:voltune-head> $<TARGET_FILE:voltune-display>)
 set_tests_properties(wall.run-cli PROPERTIES TIMEOUT 300 LABELS wall)
 
+# Flying compiles nothing on lavapipe: a session of new cameras adds no entry
+# to the shader cache a fixed-view session filled (the camera is read from a
+# storage buffer, whose values lavapipe never inlines).
+add_test(NAME wall.camera-no-recompile COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/wall/camera_no_recompile_test.sh"
+         $<TARGET_FILE:voltune-head> $<TARGET_FILE:voltune-display> "${PROJECT_SOURCE_DIR}")
+set_tests_properties(wall.camera-no-recompile PROPERTIES TIMEOUT 300 LABELS wall)
+
 # The parts' include rules (docs/architecture.md, "The shared GPU core"):
 # head/ and display/ never include each other, the pure common part includes
 # no Vulkan, GLFW or ZeroMQ header, common/gpu and common/net stay apart; and
