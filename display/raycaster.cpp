@@ -452,7 +452,10 @@ Result<FrameResult> RayCaster::render(const Camera& camera, const TileView& view
   const std::size_t tile_pixels = std::size_t{view.tile.width} * view.tile.height;
   const bool blended = options.blend != Blend{};
   ensure_frame_buffers(lowres_samples, tile_pixels * (blended ? 2 : 1));
-  ensure_accumulation(tile_pixels);
+  // Only frames that seed or refine use the tile-sized accumulation (a bench
+  // or a reference of a 10800 x 4096 wall would hold 177 MB for nothing);
+  // the others keep the binding valid with what is there.
+  ensure_accumulation(options.seed_refinement || options.interleave ? tile_pixels : 1);
 
   if (options.blend.left + options.blend.right > view.tile.width ||
       options.blend.top + options.blend.bottom > view.tile.height) {
