@@ -58,8 +58,11 @@ else:
     if len(refined) < 4: fail.append(f"only {len(refined)} refinement frames after 'refine at rest' at frame 12: {refined}")
     for a, b in zip(refined, refined[1:]):
         (pa, n), = passes(a)
-        (pb, _), = passes(b)
-        if b == a + 1 and int(pb) != (int(pa) + 1) % int(n): fail.append(f"frames {a}, {b}: pass {pa} then {pb} of {n}")
+        (pb, nb), = passes(b)
+        # A pass over twice the budget (a loaded machine) makes the lattice
+        # finer: the new stride starts from its first pass (next_refine_stride).
+        want = (int(pa) + 1) % int(n) if nb == n else 0
+        if b == a + 1 and int(pb) != want: fail.append(f"frames {a}, {b}: pass {pa} of {n} then {pb} of {nb}")
     if back and back[0] > 24 + 6: fail.append(f"the user's setting came back only at frame {back[0]}")
     if len(after) < 3: fail.append(f"only {len(after)} frames after letting go: {after}")
     for f in after:
