@@ -1,10 +1,12 @@
 #include "common/protocol.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstring>
 #include <limits>
 #include <optional>
+#include <random>
 #include <type_traits>
 
 #include <glm/geometric.hpp>
@@ -126,11 +128,19 @@ json body_json(const Command& m) {
 json body_json(const Welcome& m) { return {{"node", m.node}, {"head_session", m.head_session}}; }
 json body_json(const Hello& m) {
   return {{"node", m.node}, {"pid", m.pid}, {"device", m.device}, {"protocol", m.protocol},
-          {"capabilities", m.capabilities}};
+          {"capabilities", m.capabilities}, {"token", m.token}};
 }
 json body_json(const Heartbeat& m) {
-  return {{"node", m.node}, {"head_session", m.head_session}, {"state_seq", m.state_seq},
-          {"last_frame_id", m.last_frame_id}};
+  json j = {{"node", m.node}, {"head_session", m.head_session}, {"state_seq", m.state_seq},
+            {"last_frame_id", m.last_frame_id}, {"rendering", m.rendering}, {"heard_seq", m.heard_seq}};
+  if (m.loading) {
+    j["loading"] = {{"progress", m.loading->progress ? json(*m.loading->progress) : json(nullptr)},
+                    {"elapsed_ms", m.loading->elapsed_ms}};
+  }
+  return j;
+}
+json body_json(const Ack& m) {
+  return {{"node", m.node}, {"head_session", m.head_session}, {"holder", m.holder}};
 }
 json body_json(const Record& m) {
   return {{"node", m.node}, {"head_session", m.head_session}, {"frame_id", m.frame_id},
@@ -241,6 +251,8 @@ Hello read_hello(JsonReader& b, int version) {
       m.capabilities.push_back(c.get<std::string>());
     }
   }
+  m.token = b.string("token", kTokenLength, kTokenLength);
+  if (b.ok() && !is_token(m.token)) b.fail(b.path("token"), "must be " + std::to_string(kTokenLength) + " lowercase hex digits");
   return m;
 }
 
@@ -250,6 +262,24 @@ Heartbeat read_heartbeat(JsonReader& b, int) {
   m.head_session = b.string("head_session", 0, kMaxSession);  // "" before any welcome
   m.state_seq = b.uint("state_seq", 0, kU64Max);
   m.last_frame_id = b.uint("last_frame_id", 0, kU64Max);
+  m.rendering = b.uint("rendering", 0, kU64Max);
+  m.heard_seq = b.uint("heard_seq", 0, kU64Max);
+  if (b.has("loading")) {
+    JsonReader l = b.object("loading", {"progress", "elapsed_ms"});
+    Loading loading;
+    const json* p = l.any("progress");
+    if (p != nullptr && !p->is_null()) loading.progress = l.number("progress", 0.0, 1.0);
+    loading.elapsed_ms = l.number("elapsed_ms", 0.0, 1e12);
+    if (b.ok()) m.loading = loading;
+  }
+  return m;
+}
+
+Ack read_ack(JsonReader& b, int) {
+  Ack m;
+  m.node = read_node(b);
+  m.head_session = read_session(b);
+  m.holder = b.boolean("holder");
   return m;
 }
 
@@ -407,8 +437,10 @@ constexpr std::string_view kFrameKeys[] = {"head_session", "frame_id", "state_se
                                            "refine"};
 constexpr std::string_view kCommandKeys[] = {"head_session", "command"};
 constexpr std::string_view kWelcomeKeys[] = {"node", "head_session"};
-constexpr std::string_view kHelloKeys[] = {"node", "pid", "device", "protocol", "capabilities"};
-constexpr std::string_view kHeartbeatKeys[] = {"node", "head_session", "state_seq", "last_frame_id"};
+constexpr std::string_view kHelloKeys[] = {"node", "pid", "device", "protocol", "capabilities", "token"};
+constexpr std::string_view kHeartbeatKeys[] = {"node", "head_session", "state_seq", "last_frame_id", "rendering",
+                                               "heard_seq", "loading"};
+constexpr std::string_view kAckKeys[] = {"node", "head_session", "holder"};
 constexpr std::string_view kRecordKeys[] = {"node", "head_session", "frame_id", "record"};
 constexpr std::string_view kFrameDoneKeys[] = {"node", "head_session", "frame_id", "state_seq", "frame_ms"};
 constexpr std::string_view kFrameFailedKeys[] = {"node", "head_session", "frame_id", "state_seq", "message"};
@@ -417,9 +449,11 @@ constexpr std::string_view kErrorKeys[] = {"node", "message"};
 constexpr std::string_view kOverlayKeys[] = {"head_session", "revision", "visible", "rect", "opacity",
                                              "background", "lines", "texts"};
 
+// Where a type travels: head to displays on events, displays to head on
+// records, or head to one display on records (replies).
 struct TypeInfo {
   std::string_view type;
-  bool head_sends, display_sends;
+  bool on_events, on_records, on_replies;
   JsonReader::Keys keys;
   AnyMessage (*read)(JsonReader&, int);
 };
@@ -431,18 +465,19 @@ AnyMessage read_any(JsonReader& b, int v) {
 
 const std::array<TypeInfo, std::variant_size_v<AnyMessage>>& types() {
   static const std::array<TypeInfo, std::variant_size_v<AnyMessage>> table{{
-      {State::kType, true, false, kStateKeys, read_any<State, read_state>},
-      {Frame::kType, true, false, kFrameKeys, read_any<Frame, read_frame>},
-      {Command::kType, true, false, kCommandKeys, read_any<Command, read_command>},
-      {Welcome::kType, true, false, kWelcomeKeys, read_any<Welcome, read_welcome>},
-      {Hello::kType, false, true, kHelloKeys, read_any<Hello, read_hello>},
-      {Heartbeat::kType, false, true, kHeartbeatKeys, read_any<Heartbeat, read_heartbeat>},
-      {Record::kType, false, true, kRecordKeys, read_any<Record, read_record>},
-      {FrameDone::kType, false, true, kFrameDoneKeys, read_any<FrameDone, read_frame_done>},
-      {FrameFailed::kType, false, true, kFrameFailedKeys, read_any<FrameFailed, read_frame_failed>},
-      {TileImage::kType, false, true, kTileImageKeys, read_any<TileImage, read_tile_image>},
-      {ErrorReport::kType, true, true, kErrorKeys, read_any<ErrorReport, read_error>},
-      {Overlay::kType, true, false, kOverlayKeys, read_any<Overlay, read_overlay>},
+      {State::kType, true, false, false, kStateKeys, read_any<State, read_state>},
+      {Frame::kType, true, false, false, kFrameKeys, read_any<Frame, read_frame>},
+      {Command::kType, true, false, false, kCommandKeys, read_any<Command, read_command>},
+      {Welcome::kType, true, false, false, kWelcomeKeys, read_any<Welcome, read_welcome>},
+      {Hello::kType, false, true, false, kHelloKeys, read_any<Hello, read_hello>},
+      {Heartbeat::kType, false, true, false, kHeartbeatKeys, read_any<Heartbeat, read_heartbeat>},
+      {Record::kType, false, true, false, kRecordKeys, read_any<Record, read_record>},
+      {FrameDone::kType, false, true, false, kFrameDoneKeys, read_any<FrameDone, read_frame_done>},
+      {FrameFailed::kType, false, true, false, kFrameFailedKeys, read_any<FrameFailed, read_frame_failed>},
+      {TileImage::kType, false, true, false, kTileImageKeys, read_any<TileImage, read_tile_image>},
+      {ErrorReport::kType, true, true, false, kErrorKeys, read_any<ErrorReport, read_error>},
+      {Overlay::kType, true, false, false, kOverlayKeys, read_any<Overlay, read_overlay>},
+      {Ack::kType, false, false, true, kAckKeys, read_any<Ack, read_ack>},
   }};
   return table;
 }
@@ -481,7 +516,23 @@ ProtocolError make_protocol_error(ProtocolErrorKind kind, std::string message, s
 }
 
 const char* channel_name(Channel c) {
-  return c == Channel::Events ? "the events socket (head to displays)" : "the records socket (displays to head)";
+  switch (c) {
+    case Channel::Events: return "the events socket (head to displays)";
+    case Channel::Records: return "the records socket (displays to head)";
+    case Channel::Replies: return "the records socket (head to a display)";
+    case Channel::Any: break;
+  }
+  return "any socket";
+}
+
+bool travels_on(const TypeInfo& info, Channel c) {
+  switch (c) {
+    case Channel::Events: return info.on_events;
+    case Channel::Records: return info.on_records;
+    case Channel::Replies: return info.on_replies;
+    case Channel::Any: break;
+  }
+  return true;
 }
 
 ParseResult parse_json(const json& j, std::size_t size, const std::string& origin, Channel channel) {
@@ -527,7 +578,7 @@ ParseResult parse_json(const json& j, std::size_t size, const std::string& origi
     for (const auto& t : types()) list += (list.empty() ? "" : ", ") + std::string(t.type);
     return fail(ProtocolErrorKind::UnknownType, "unknown message type (known: " + list + ")");
   }
-  if ((channel == Channel::Events && !info->head_sends) || (channel == Channel::Records && !info->display_sends)) {
+  if (!travels_on(*info, channel)) {
     return fail(ProtocolErrorKind::UnknownType, std::string("does not travel on ") + channel_name(channel));
   }
   if (info->type != TileImage::kType && size > kMaxMessageBytes) {
@@ -548,8 +599,24 @@ std::string_view type_of(const AnyMessage& body) {
   return std::visit([](const auto& m) { return std::decay_t<decltype(m)>::kType; }, body);
 }
 
-bool sent_by_head(const AnyMessage& body) { return find_type(type_of(body))->head_sends; }
-bool sent_by_display(const AnyMessage& body) { return find_type(type_of(body))->display_sends; }
+bool sent_by_head(const AnyMessage& body) {
+  const TypeInfo* t = find_type(type_of(body));
+  return t->on_events || t->on_replies;
+}
+bool sent_by_display(const AnyMessage& body) { return find_type(type_of(body))->on_records; }
+
+std::string new_token() {
+  std::random_device rd;
+  static constexpr char kHex[] = "0123456789abcdef";
+  std::string t;
+  for (std::size_t i = 0; i < kTokenLength; ++i) t += kHex[rd() % 16];
+  return t;
+}
+
+bool is_token(std::string_view text) {
+  return text.size() == kTokenLength &&
+         std::all_of(text.begin(), text.end(), [](char c) { return (c >= '0' && c <= '9') || (c >= 'a' && c <= 'f'); });
+}
 
 json to_json(const AnyMessage& body) {
   return std::visit([](const auto& m) { return body_json(m); }, body);
@@ -574,7 +641,8 @@ std::string_view to_string(ProtocolErrorKind kind) {
 }
 
 ParseResult parse_message(std::string_view bytes, const std::string& origin, Channel channel) {
-  const std::size_t limit = channel == Channel::Events ? kMaxMessageBytes : kMaxTileImageBytes;
+  const std::size_t limit =
+      channel == Channel::Events || channel == Channel::Replies ? kMaxMessageBytes : kMaxTileImageBytes;
   if (bytes.size() > limit) {
     return make_protocol_error(ProtocolErrorKind::Oversized, origin + ": message of " + std::to_string(bytes.size()) +
                                                                  " bytes exceeds the limit of " + std::to_string(limit));
@@ -630,6 +698,13 @@ json NodeStatus::to_json() const {
           {"unasked", unasked},
           {"rejected", rejected()},
           {"last_error", last_error}};
+}
+
+Status check_camera(const Camera& camera) {
+  const json j = camera.to_json();
+  JsonReader r(j, "camera", "", kCameraKeys);
+  (void)read_camera(r);
+  return r.status();
 }
 
 std::string version_mismatch_text(int peer_version, std::string_view peer, std::string_view self) {

@@ -5,6 +5,7 @@
 // the handshake and the frame lock are in docs/protocol.md.
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <variant>
@@ -22,7 +23,10 @@ namespace voltune::protocol {
 
 // 2: every head event names its head session, the records socket is
 // ROUTER/DEALER (the head knows which connection spoke), frame_failed.
-inline constexpr int kProtocolVersion = 2;
+// 3: the head answers on the records socket (ack), so a daemon knows its
+// records are heard; hello carries the daemon's token; heartbeats say what
+// the daemon is busy with (rendering, loading).
+inline constexpr int kProtocolVersion = 3;
 // Largest encoded message except tile images; checked before parsing.
 inline constexpr std::size_t kMaxMessageBytes = 64 * 1024;
 // Largest tile_image: a full 2400x4096 RGBA8 tile of the reference wall is
@@ -104,6 +108,14 @@ struct Welcome {
 
 // ---- displays -> head (PUSH/PULL) -----------------------------------------
 
+// A daemon's token: 32 lowercase hex digits, the same in every hello of one
+// daemon. The head holds a node's name for the connection whose hello came
+// first in its session; another connection takes it over only with the same
+// token (the same daemon on a new connection), never by a claim alone.
+inline constexpr std::size_t kTokenLength = 32;
+bool is_token(std::string_view text);
+std::string new_token();  // from the system's random source
+
 struct Hello {
   static constexpr std::string_view kType = "hello";
   std::string node;
@@ -111,6 +123,15 @@ struct Hello {
   std::string device;  // Vulkan device name
   int protocol = kProtocolVersion;  // must equal the envelope's "v"
   std::vector<std::string> capabilities;
+  std::string token;  // is_token()
+};
+
+// What a loading daemon tells in its heartbeats (a load may take longer
+// than node_lost_ms: the head must see it is busy, not gone).
+struct Loading {
+  std::optional<double> progress;  // 0..1, or unknown
+  double elapsed_ms = 0.0;
+  bool operator==(const Loading&) const = default;
 };
 
 struct Heartbeat {
@@ -121,6 +142,24 @@ struct Heartbeat {
   std::string head_session;
   std::uint64_t state_seq = 0;      // last state applied
   std::uint64_t last_frame_id = 0;  // last frame done, 0 = none yet
+  std::uint64_t rendering = 0;      // the frame being rendered now, 0 = none
+  // The envelope seq of the last message on topic "all" of that session the
+  // daemon has handled: a frame request published later than this is still
+  // queued behind other work (a reference, a load), not lost.
+  std::uint64_t heard_seq = 0;
+  std::optional<Loading> loading;   // while a volume loads
+};
+
+// ---- head -> one display, on the records socket (ROUTER to DEALER) ----------
+
+// The head's answer to each hello and heartbeat, sent back on the connection
+// it came from: the daemon's proof that its records reach the head. `holder`:
+// this connection holds the node's name (false: the daemon must say hello).
+struct Ack {
+  static constexpr std::string_view kType = "ack";
+  std::string node;
+  std::string head_session;
+  bool holder = false;
 };
 
 struct Record {
@@ -176,7 +215,7 @@ struct ErrorReport {
 };
 
 using AnyMessage = std::variant<State, Frame, Command, Welcome, Hello, Heartbeat, Record, FrameDone,
-                                FrameFailed, TileImage, ErrorReport, Overlay>;
+                                FrameFailed, TileImage, ErrorReport, Overlay, Ack>;
 
 // The envelope: {"v": version, "type": ..., "seq": ..., "body": {...}}.
 struct Message {
@@ -185,8 +224,8 @@ struct Message {
 };
 
 std::string_view type_of(const AnyMessage& body);
-// Whether the head sends this type (events) or the daemons do (records);
-// ErrorReport goes both ways.
+// Whether the head sends this type (events, or an ack on the records socket)
+// or the daemons do (records); ErrorReport goes both ways.
 bool sent_by_head(const AnyMessage& body);
 bool sent_by_display(const AnyMessage& body);
 
@@ -209,9 +248,12 @@ struct ProtocolError {
   int peer_version = 0;  // VersionMismatch: the version the sender speaks
 };
 
-// Which socket the bytes came from: a type that does not travel there is
-// UnknownType. Events also caps the size at kMaxMessageBytes before parsing.
-enum class Channel { Events, Records, Any };
+// Which socket and direction the bytes came from: a type that does not
+// travel there is UnknownType. Events: head to displays (PUB/SUB); Records:
+// displays to head; Replies: the head's answers on the records socket (what
+// a daemon's DEALER receives). Events and Replies cap the size at
+// kMaxMessageBytes before parsing.
+enum class Channel { Events, Records, Replies, Any };
 
 class [[nodiscard]] ParseResult {
  public:
@@ -258,6 +300,10 @@ struct NodeStatus {
   }
   nlohmann::json to_json() const;
 };
+
+// Whether a daemon takes `camera` in a state: finite, forward and up unit and
+// orthogonal (1e-6), fovy in [0.5, 179]. The error names the field.
+Status check_camera(const Camera& camera);
 
 // "protocol version 2 from node 'left', this head speaks 1": what the head
 // answers a mismatched hello with (an ErrorReport on the node's topic).

@@ -1,5 +1,7 @@
 #include "common/strict_json.hpp"
 
+#include "common/regular_file.hpp"
+
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
@@ -219,15 +221,9 @@ Result<json> read_json_file(const std::string& path, const JsonLimits& limits) {
   };
   const auto size = fs::file_size(path, ec);
   if (!ec && size > limits.max_bytes) return too_large();
-  errno = 0;
-  struct Closer {
-    void operator()(std::FILE* f) const { std::fclose(f); }
-  };
-  std::unique_ptr<std::FILE, Closer> file(std::fopen(path.c_str(), "rb"));
-  if (!file) {
-    const int err = errno;
-    return make_error(path + ": cannot open: " + (err != 0 ? std::strerror(err) : "unknown error"));
-  }
+  auto opened = open_regular_file(path);  // never blocks on a FIFO swapped in after the stat
+  if (!opened) return make_error(path + ": " + opened.error().message);
+  StdioFile file = std::move(opened).value();
   // Read at most one byte more than allowed: the size on disk may change
   // between stat and read, and a file that is too large is never read whole.
   std::string text;

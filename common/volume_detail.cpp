@@ -1,5 +1,7 @@
 #include "common/volume_detail.hpp"
 
+#include <sys/stat.h>
+
 #include <algorithm>
 #include <atomic>
 #include <bit>
@@ -10,6 +12,8 @@
 #include <system_error>
 #include <thread>
 #include <vector>
+
+#include "common/regular_file.hpp"
 
 namespace voltune::detail {
 
@@ -63,30 +67,18 @@ std::optional<std::uint64_t> checked_mul(std::uint64_t a, std::uint64_t b) {
 }
 
 Result<FilePtr> open_file(const std::string& path) {
-  errno = 0;
-  FilePtr file(std::fopen(path.c_str(), "rb"));
-  if (!file) {
-    const int err = errno;
-    return make_error("cannot open '" + path + "': " +
-                      (err != 0 ? std::strerror(err) : "unknown error"));
-  }
-  return file;
+  // Never blocks: a FIFO, device or directory is refused on the open descriptor.
+  auto file = open_regular_file(path);
+  if (!file) return file.error();
+  return FilePtr(file->release());
 }
 
 Result<std::uint64_t> file_size(const std::string& path) {
-  auto file = open_file(path);  // for the usual "No such file" message
+  auto file = open_file(path);  // "No such file", a directory, a FIFO: each said so
   if (!file) return file.error();
-  std::error_code ec;
-  const auto status = std::filesystem::status(path, ec);
-  if (!ec && std::filesystem::is_directory(status)) {
-    return make_error("cannot read '" + path + "': is a directory, not a volume file");
-  }
-  if (!ec && !std::filesystem::is_regular_file(status)) {
-    return make_error("cannot read '" + path + "': not a regular file");  // a FIFO or device has no size
-  }
-  const auto size = std::filesystem::file_size(path, ec);
-  if (ec) return make_error("cannot read '" + path + "': " + ec.message());
-  return static_cast<std::uint64_t>(size);
+  struct stat st {};
+  if (fstat(fileno(file->get()), &st) != 0) return make_error("cannot read '" + path + "': " + std::strerror(errno));
+  return static_cast<std::uint64_t>(st.st_size);
 }
 
 Status read_exact(const std::string& path, std::uint64_t offset, void* out, std::size_t size) {

@@ -510,6 +510,28 @@ TileView tile_view(const WallConfig& config, std::size_t node) {
   return {config.wall_width, config.wall_height, config.nodes[node].tile};
 }
 
+std::optional<std::pair<std::uint16_t, std::uint16_t>> local_port_range() {
+  std::ifstream in("/proc/sys/net/ipv4/ip_local_port_range");
+  long lo = 0, hi = 0;
+  if (!(in >> lo >> hi) || lo < 1 || hi > 65535 || lo > hi) return std::nullopt;
+  return std::pair{static_cast<std::uint16_t>(lo), static_cast<std::uint16_t>(hi)};
+}
+
+std::vector<std::string> port_warnings(const WallConfig& c, std::optional<std::pair<std::uint16_t, std::uint16_t>> range) {
+  std::vector<std::string> out;
+  if (!range) return out;
+  const auto [lo, hi] = *range;
+  for (const auto& [name, port] : {std::pair{"event_port", c.head.event_port}, std::pair{"record_port", c.head.record_port}}) {
+    if (port < lo || port > hi) continue;
+    out.push_back("wall '" + c.name + "': head." + name + " " + std::to_string(port) +
+                  " lies in this machine's local port range " + std::to_string(lo) + "-" + std::to_string(hi) +
+                  " (net.ipv4.ip_local_port_range): a daemon connecting there while no head listens can be given "
+                  "that port as its own and connect to itself; use ports below " + std::to_string(lo) +
+                  (hi < 65535 ? " or above " + std::to_string(hi) : std::string()) + " (docs/wall.md, ports)");
+  }
+  return out;
+}
+
 std::string head_event_bind_endpoint(const WallConfig& c) {
   return "tcp://" + tcp_host(c.head.bind) + ":" + std::to_string(c.head.event_port);
 }

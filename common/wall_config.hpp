@@ -7,6 +7,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json_fwd.hpp>
@@ -123,6 +124,15 @@ bool is_valid_node_id(std::string_view id);
 Result<std::size_t> find_node(const WallConfig& config, std::string_view id);
 // The wall size and node `node`'s tile (node < nodes.size()).
 TileView tile_view(const WallConfig& config, std::size_t node);
+
+// The kernel's local (ephemeral) port range of this machine's network
+// namespace (/proc/sys/net/ipv4/ip_local_port_range), when readable.
+std::optional<std::pair<std::uint16_t, std::uint16_t>> local_port_range();
+// A warning for each head port inside `range` (default: local_port_range()):
+// a daemon connecting there while nothing listens may be given that very
+// port as its source and connect to itself. Each names the range and the fix.
+std::vector<std::string> port_warnings(const WallConfig& config,
+                                       std::optional<std::pair<std::uint16_t, std::uint16_t>> range = local_port_range());
 
 // ZeroMQ endpoints: the head binds tcp://head.bind:port; a daemon connects
 // from its own interface, tcp://node.bind:0;head.host:port.

@@ -16,7 +16,7 @@ target_link_libraries(voltune_display PUBLIC voltune_gpu voltune_common voltune_
                       PRIVATE voltune_warnings)
 
 find_package(cppzmq REQUIRED)
-add_library(voltune_daemon STATIC daemon.cpp)
+add_library(voltune_daemon STATIC daemon.cpp join_watch.cpp connection_monitor.cpp daemon_token.cpp)
 target_link_libraries(voltune_daemon PUBLIC voltune_display voltune_gpu_window voltune_net cppzmq PRIVATE voltune_warnings)
 
 add_executable(voltune-display main.cpp render_command.cpp bench_command.cpp refine_bench_command.cpp serve_command.cpp

@@ -1,5 +1,7 @@
 #include "display/daemon.hpp"
 
+#include <poll.h>
+#include <sys/syscall.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -41,45 +43,89 @@ DisplayDaemon::DisplayDaemon(const DaemonOptions& options, GpuContext& gpu, Pres
       caster_(std::make_unique<RayCaster>(gpu.device)),
       references_(options.reference_cache),
       node_id_(options.wall.nodes.at(options.node).id),
+      token_(protocol::is_token(options.token) ? options.token : protocol::new_token()),
       view_(tile_view(options.wall, options.node)),
       context_(1),
       events_(context_, zmq::socket_type::sub),
       records_(context_, zmq::socket_type::dealer),
-      trace_(std::getenv("VOLTUNE_TRACE") != nullptr) {
+      trace_(std::getenv("VOLTUNE_TRACE") != nullptr),
+      watch_(std::chrono::milliseconds(options.wall.timeouts.heartbeat_ms), Clock::now()) {
   events_.set(zmq::sockopt::linger, 0);
   events_.set(zmq::sockopt::subscribe, std::string(protocol::kTopicAll));
   events_.set(zmq::sockopt::subscribe, node_id_);
+  if (const auto& head_keys = options.wall.head.curve) {
+    const CurveKeys& own = *options.wall.nodes.at(options.node).curve;
+    if (auto s = net::make_curve_client(events_, own, head_keys->public_key); !s) {
+      throw std::runtime_error(s.error().message);
+    }
+  }
+  events_monitor_ = std::make_unique<ConnectionMonitor>(context_, events_, "events." + std::to_string(getpid()));
+  events_.connect(node_event_connect_endpoint(options.wall, options.node));
+  open_records_socket();
+  if (options.exit_with > 0) pidfd_ = static_cast<int>(syscall(SYS_pidfd_open, options.exit_with, 0));
+}
+
+DisplayDaemon::~DisplayDaemon() {
+  gpu_.device.wait_idle();
+  if (pidfd_ >= 0) close(pidfd_);
+}
+
+void DisplayDaemon::open_records_socket() {
   // Records must not be lost: queue while the head is away, and let a few
   // seconds of them drain at exit (run() shortens that when no head is there).
   records_.set(zmq::sockopt::sndhwm, 100000);
   records_.set(zmq::sockopt::linger, 5000);
+  records_.set(zmq::sockopt::maxmsgsize, static_cast<std::int64_t>(protocol::kMaxTileImageBytes));
   // A routing id of our own (random, never starting with 0, which ZeroMQ
-  // reserves): the head ties this node's name to it, and it survives a
-  // reconnect, so the head keeps knowing who speaks.
+  // reserves): the head ties this node's name to this connection.
   {
     std::random_device rd;
     std::string id(16, '\0');
     for (auto& ch : id) ch = static_cast<char>(1 + rd() % 255);
     records_.set(zmq::sockopt::routing_id, zmq::buffer(id));
   }
-  if (const auto& head_keys = options.wall.head.curve) {
-    const CurveKeys& own = *options.wall.nodes.at(options.node).curve;
-    for (auto* socket : {&events_, &records_}) {
-      if (auto s = net::make_curve_client(*socket, own, head_keys->public_key); !s) {
-        throw std::runtime_error(s.error().message);
-      }
+  if (const auto& head_keys = options_.wall.head.curve) {
+    const CurveKeys& own = *options_.wall.nodes.at(options_.node).curve;
+    if (auto s = net::make_curve_client(records_, own, head_keys->public_key); !s) {
+      throw std::runtime_error(s.error().message);
     }
   }
-  events_.connect(node_event_connect_endpoint(options.wall, options.node));
-  records_.connect(node_record_connect_endpoint(options.wall, options.node));
+  records_monitor_ = std::make_unique<ConnectionMonitor>(
+      context_, records_, "records." + std::to_string(getpid()) + "." + std::to_string(records_generation_++));
+  std::string endpoint = node_record_connect_endpoint(options_.wall, options_.node);
+  // Tests force the first connection to connect to itself (the source-port
+  // syntax of ZeroMQ), as the kernel may do on its own.
+  if (const char* port = std::getenv("VOLTUNE_TEST_RECORDS_SOURCE_PORT"); port != nullptr && records_generation_ == 1) {
+    endpoint = "tcp://" + options_.wall.nodes.at(options_.node).bind + ":" + port + ";" +
+               endpoint.substr(endpoint.find(';') + 1);
+    log_line(node_id_, "test: records socket connects from port " + std::string(port));
+  }
+  records_.connect(endpoint);
+  acked_session_.clear();
 }
 
-DisplayDaemon::~DisplayDaemon() { gpu_.device.wait_idle(); }
+void DisplayDaemon::reconnect_records(const std::string& why) {
+  const auto now = Clock::now();
+  watch_.reconnected(now);
+  log_line(node_id_, "records: " + why + "; reconnecting on a new connection (next check in " +
+                         std::to_string(watch_.patience().count()) + " ms)");
+  records_monitor_.reset();
+  records_.set(zmq::sockopt::linger, 0);  // what is queued there never reached the head
+  records_.close();
+  records_ = zmq::socket_t(context_, zmq::socket_type::dealer);
+  open_records_socket();
+  send_hello();  // the new connection must claim the name
+  last_liveness_ = now;
+}
 
 void DisplayDaemon::send(protocol::AnyMessage body) {
   const std::string bytes = protocol::encode({++send_seq_, std::move(body)});
   if (trace_) log_line(node_id_, "send: " + bytes.substr(0, 120));
   records_.send(zmq::buffer(bytes), zmq::send_flags::none);
+}
+
+void DisplayDaemon::log_limited(const std::string& kind, const std::string& text) {
+  if (auto line = log_limits_.admit(kind, text)) log_line(node_id_, *line);
 }
 
 void DisplayDaemon::send_hello() {
@@ -88,16 +134,97 @@ void DisplayDaemon::send_hello() {
   if (info.timestamp_valid_bits > 0) caps.push_back("timestamps");
   if (info.calibrated_monotonic) caps.push_back("calibrated_timestamps");
   if (presenter_ != nullptr) caps.push_back("window");
-  send(protocol::Hello{node_id_, static_cast<std::int64_t>(getpid()), info.name, protocol::kProtocolVersion, caps});
+  send(protocol::Hello{node_id_, static_cast<std::int64_t>(getpid()), info.name, protocol::kProtocolVersion, caps,
+                       token_});
 }
 
 void DisplayDaemon::send_heartbeat() {
-  send(protocol::Heartbeat{node_id_, head_session_, state_ ? state_->state_seq : 0, last_frame_id_});
+  protocol::Heartbeat h{node_id_,      head_session_, state_ ? state_->state_seq : 0, last_frame_id_,
+                        rendering_,    heard_seq_,    loading_};
+  if (h.loading) {
+    h.loading->elapsed_ms = std::chrono::duration<double, std::milli>(Clock::now() - loading_since_).count();
+  }
+  send(std::move(h));
+}
+
+void DisplayDaemon::send_liveness() {
+  // Hello until the head that speaks now has welcomed us and acknowledged
+  // this connection as the one holding our name; heartbeats after that.
+  const bool hello = head_session_.empty() || acked_session_ != head_session_ ||
+                     (!heard_session_.empty() && heard_session_ != head_session_);
+  if (hello) send_hello();
+  else send_heartbeat();
+  last_liveness_ = Clock::now();
 }
 
 void DisplayDaemon::send_error(const std::string& message) {
   log_line(node_id_, "error: " + message);
   send(protocol::ErrorReport{node_id_, message.substr(0, 4000)});
+}
+
+void DisplayDaemon::read_replies() {
+  while (true) {
+    zmq::message_t msg;
+    if (!records_.recv(msg, zmq::recv_flags::dontwait)) break;
+    auto parsed = protocol::parse_message(msg.to_string_view(), "records socket (from the head)", protocol::Channel::Any);
+    if (!parsed) {
+      status_.count(parsed.error());
+      log_limited("reply rejected", "rejected on the records socket: " + parsed.error().message);
+      continue;
+    }
+    if (protocol::sent_by_display(parsed->body)) {
+      // A display's message came back: this socket is connected to itself.
+      reconnect_records("our own '" + std::string(protocol::type_of(parsed->body)) +
+                        "' came back: the records socket is connected to itself (nothing listened on " +
+                        node_record_connect_endpoint(options_.wall, options_.node) +
+                        " when it connected, and the kernel gave it that port as its own)");
+      return;
+    }
+    if (const auto* ack = std::get_if<protocol::Ack>(&parsed->body); ack != nullptr && ack->node == node_id_) {
+      if (ack->holder) {
+        acked_session_ = ack->head_session;
+        watch_.answered(Clock::now());
+      } else {
+        acked_session_.clear();  // the head wants a hello on this connection
+      }
+    }
+  }
+}
+
+void DisplayDaemon::check_join(Clock::time_point now) {
+  if (auto self = records_monitor_->drain()) {
+    reconnect_records("the records socket is connected to itself (" + *self + "): the head's port " +
+                      std::to_string(options_.wall.head.record_port) +
+                      " lies in the kernel's local port range (docs/wall.md, ports)");
+    return;
+  }
+  (void)events_monitor_->drain();
+  const std::string verdict = watch_.verdict(now, !head_session_.empty());
+  if (!verdict.empty()) reconnect_records(verdict);
+}
+
+bool DisplayDaemon::parent_gone() {
+  if (options_.exit_with <= 0) return false;
+  if (pidfd_ >= 0) {
+    pollfd p{pidfd_, POLLIN, 0};
+    return ::poll(&p, 1, 0) > 0;
+  }
+  return ::kill(options_.exit_with, 0) != 0 && errno == ESRCH;
+}
+
+template <class T>
+T DisplayDaemon::wait_busy(std::future<T>& work, const std::string& what) {
+  const auto heartbeat = std::chrono::milliseconds(options_.wall.timeouts.heartbeat_ms);
+  const auto tick = std::min(heartbeat, std::chrono::milliseconds(100));
+  while (work.wait_for(tick) != std::future_status::ready) {
+    if (g_stop != 0 || parent_gone()) {
+      log_line(node_id_, std::string(g_stop != 0 ? "stopped by signal" : "the process it serves ended") +
+                             " while " + what + "; exiting without waiting for it");
+      std::_Exit(0);
+    }
+    if (Clock::now() - last_liveness_ >= heartbeat) send_liveness();
+  }
+  return work.get();
 }
 
 int DisplayDaemon::run() {
@@ -113,28 +240,32 @@ int DisplayDaemon::serve() {
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   const auto heartbeat = std::chrono::milliseconds(options_.wall.timeouts.heartbeat_ms);
-  auto last_sent = Clock::now() - heartbeat;
+  last_liveness_ = Clock::now() - heartbeat;
   log_line(node_id_, "tile " + std::to_string(view_.tile.x) + "," + std::to_string(view_.tile.y) + "," +
                          std::to_string(view_.tile.width) + "," + std::to_string(view_.tile.height) + " of " +
                          std::to_string(view_.wall_width) + "x" + std::to_string(view_.wall_height) + " on " +
                          gpu_.device.info().name);
   while (!quit_ && g_stop == 0) {
-    // Until welcomed, hello doubles as the heartbeat (the head may not be up yet).
-    if (Clock::now() - last_sent >= heartbeat) {
-      if (head_session_.empty()) {
-        send_hello();
-      } else {
-        send_heartbeat();
-      }
-      last_sent = Clock::now();
+    if (parent_gone()) {
+      log_line(node_id_, "the process it serves (pid " + std::to_string(options_.exit_with) + ") ended; exiting");
+      break;
     }
-    zmq::pollitem_t items[] = {{static_cast<void*>(events_), 0, ZMQ_POLLIN, 0}};
+    const auto now = Clock::now();
+    check_join(now);
+    // Liveness only while the head's events socket is there: hellos queued
+    // for a head that is away would reach it as a flood when it comes.
+    if (now - last_liveness_ >= heartbeat && events_monitor_->connected()) send_liveness();
+    zmq::pollitem_t items[] = {{static_cast<void*>(events_), 0, ZMQ_POLLIN, 0},
+                               {static_cast<void*>(records_), 0, ZMQ_POLLIN, 0},
+                               {static_cast<void*>(records_monitor_->events()), 0, ZMQ_POLLIN, 0},
+                               {static_cast<void*>(events_monitor_->events()), 0, ZMQ_POLLIN, 0}};
     try {
-      zmq::poll(items, 1, std::chrono::milliseconds(std::max<long>(1, heartbeat.count() / 4)));
+      zmq::poll(items, 4, std::chrono::milliseconds(std::max<long>(1, std::min<long>(100, heartbeat.count() / 4))));
     } catch (const zmq::error_t& e) {
       if (e.num() == EINTR) continue;  // SIGTERM or SIGINT: the loop condition ends it
       throw;
     }
+    if ((items[1].revents & ZMQ_POLLIN) != 0) read_replies();
     if ((items[0].revents & ZMQ_POLLIN) != 0) {
       std::vector<zmq::message_t> parts;
       const auto received = zmq::recv_multipart(events_, std::back_inserter(parts), zmq::recv_flags::dontwait);
@@ -142,7 +273,7 @@ int DisplayDaemon::serve() {
       if (parts.size() != 2) {
         status_.malformed++;
         status_.last_error = "events message with " + std::to_string(parts.size()) + " frames, expected 2";
-        log_line(node_id_, status_.last_error);
+        log_limited("events frames", status_.last_error);
         continue;
       }
       if (!handle_event(parts[0].to_string(), parts[1].to_string())) return 1;
@@ -150,11 +281,10 @@ int DisplayDaemon::serve() {
         const protocol::Frame frame = *pending_frame_;
         pending_frame_.reset();
         render_frame(frame);
-        last_sent = Clock::now();
       }
     }
   }
-  log_line(node_id_, quit_ ? "quit" : "stopped by signal");
+  log_line(node_id_, quit_ ? "quit" : g_stop != 0 ? "stopped by signal" : "exiting");
   return 0;
 }
 
@@ -165,7 +295,7 @@ bool DisplayDaemon::handle_event(const std::string& topic, const std::string& by
   if (!parsed) {
     const protocol::ProtocolError& e = parsed.error();
     status_.count(e);
-    log_line(node_id_, "rejected: " + e.message);
+    log_limited("rejected " + std::string(protocol::to_string(e.kind)), "rejected: " + e.message);
     if (e.kind == protocol::ProtocolErrorKind::VersionMismatch) {
       send_error(protocol::version_mismatch_text(e.peer_version, "the head", "this daemon"));
       return false;  // a head of another version: nothing we can do
@@ -173,17 +303,33 @@ bool DisplayDaemon::handle_event(const std::string& topic, const std::string& by
     return true;
   }
   last_head_event_ = Clock::now();
+  std::visit([&](const auto& m) {
+    if constexpr (requires { m.head_session; }) watch_.heard_head(last_head_event_, m.head_session);
+    else watch_.heard_head(last_head_event_);
+  }, parsed->body);
   return std::visit(
       [&](const auto& m) -> bool {
         using T = std::decay_t<decltype(m)>;
+        if constexpr (requires { m.head_session; }) {
+          if constexpr (!std::is_same_v<T, protocol::Welcome>) heard_session_ = m.head_session;
+          if (topic == protocol::kTopicAll && m.head_session == head_session_) heard_seq_ = parsed->seq;
+        }
         if constexpr (std::is_same_v<T, protocol::Welcome>) {
-          if (m.node == node_id_ && m.head_session != head_session_) join_session(m.head_session);
+          if (m.node == node_id_) {
+            heard_session_ = m.head_session;
+            watch_.answered(Clock::now());  // the head heard our hello
+            if (m.head_session != head_session_) join_session(m.head_session);
+          }
         } else if constexpr (std::is_same_v<T, protocol::State>) {
           if (!of_my_session(m.head_session, T::kType)) return true;
           if (!state_ || m.state_seq > state_->state_seq) apply_state(m);
         } else if constexpr (std::is_same_v<T, protocol::Frame>) {
           if (!of_my_session(m.head_session, T::kType)) return true;
-          if (m.frame_id <= last_frame_id_) return true;  // a re-sent request we already served
+          if (m.frame_id == answered_frame_ && m.frame_id != 0) {
+            resend_answers(m);  // asked again: our answer was lost
+            return true;
+          }
+          if (m.frame_id <= last_frame_id_) return true;  // an older request re-sent
           if (state_ && state_->state_seq >= m.state_seq) {
             render_frame(m);
           } else {
@@ -204,7 +350,7 @@ bool DisplayDaemon::handle_event(const std::string& topic, const std::string& by
         } else if constexpr (std::is_same_v<T, protocol::ErrorReport>) {
           // Logged, not obeyed: a version mismatch shows up in our own parser
           // (the head's events carry its version), and anyone can send bytes.
-          log_line(node_id_, "the head reports: " + m.message);
+          log_limited("head error", "the head reports: " + m.message);
         }
         return true;
       },
@@ -224,7 +370,8 @@ bool DisplayDaemon::of_my_session(const std::string& head_session, std::string_v
 }
 
 void DisplayDaemon::join_session(const std::string& head_session) {
-  if (!head_session_.empty()) log_line(node_id_, "a new head session; starting clean");
+  log_line(node_id_, (head_session_.empty() ? "joined head session '" : "a new head session '") +
+                         head_session.substr(0, 64) + "'" + (head_session_.empty() ? "" : "; starting clean"));
   head_session_ = head_session;
   // Nothing of the previous head survives: its state (a new head counts
   // state_seq from 1 again), its frame counter and a frame waiting for its
@@ -233,9 +380,13 @@ void DisplayDaemon::join_session(const std::string& head_session) {
   overlay_.reset();
   pending_frame_.reset();
   last_frame_id_ = 0;
+  heard_seq_ = 0;
+  answered_frame_ = 0;
+  answers_.clear();
   foreign_sessions_.clear();
   // A heartbeat naming the session tells the head its events reach us.
   send_heartbeat();
+  last_liveness_ = Clock::now();
 }
 
 namespace {
@@ -258,22 +409,34 @@ Status DisplayDaemon::load_volume_for(const std::string& spec) {
   // The wall's data folders first: a path outside is refused without
   // looking at it, so the reply does not tell whether it exists.
   if (auto allowed = check_volume_allowed(options_.wall, spec); !allowed) return allowed.error();
-  try {
-    // A procedural spec never names a file, even if one of that name exists.
-    auto volume = is_procedural_spec(spec) ? make_procedural_volume(spec) : load_volume(spec);
-    if (!volume) return volume.error();
-    if (auto s = caster_->set_volume(*volume); !s) return s.error();
-  } catch (const std::exception& e) {  // the loaders return errors; this is the net under them
-    return make_error("volume '" + spec + "': " + e.what());
-  }
-  return ok_status();
+  // On a worker thread (only it touches the GPU until it is done), so the
+  // loop keeps heartbeating: a load may take longer than node_lost_ms.
+  loading_ = protocol::Loading{};
+  loading_since_ = Clock::now();
+  // Tests stand in for a slow disk (a load longer than node_lost_ms).
+  const char* delay = std::getenv("VOLTUNE_TEST_LOAD_DELAY_MS");
+  const long delay_ms = delay != nullptr ? std::strtol(delay, nullptr, 10) : 0;
+  auto work = std::async(std::launch::async, [this, spec, delay_ms]() -> Status {
+    if (delay_ms > 0) std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms));
+    try {
+      // A procedural spec never names a file, even if one of that name exists.
+      auto volume = is_procedural_spec(spec) ? make_procedural_volume(spec) : load_volume(spec);
+      if (!volume) return volume.error();
+      if (auto s = caster_->set_volume(*volume); !s) return s.error();
+    } catch (const std::exception& e) {  // the loaders return errors; this is the net under them
+      return make_error("volume '" + spec + "': " + e.what());
+    }
+    return ok_status();
+  });
+  Status result = wait_busy(work, "loading " + spec);
+  loading_.reset();
+  return result;
 }
 
 void DisplayDaemon::apply_state(const protocol::State& state) {
   const bool fresh_session = !state_;
   if (state.volume != loaded_volume_ || (fresh_session && volume_stamp(state.volume) != loaded_stamp_)) {
     const auto start = Clock::now();
-    send_heartbeat();  // a long load must not look like silence
     const bool changed_on_disk = state.volume == loaded_volume_;
     loaded_volume_.clear();
     if (changed_on_disk) references_ = ReferenceCache(options_.reference_cache);  // of the old data
@@ -302,14 +465,26 @@ std::string DisplayDaemon::reference_key() const {
 void DisplayDaemon::capture_reference() {
   if (!state_ || !volume_error_.empty() || loaded_volume_.empty()) return;
   auto r = references_.get(*caster_, state_->transfer_function, state_->camera, view_, state_->reference_params,
-                           [this](double) { send_heartbeat(); });
+                           [this](double) {
+                             if (Clock::now() - last_liveness_ >= std::chrono::milliseconds(options_.wall.timeouts.heartbeat_ms)) {
+                               send_liveness();
+                             }
+                           });
   if (!r) send_error("reference: " + r.error().message);
 }
 
 void DisplayDaemon::fail_frame(const protocol::Frame& frame, const std::string& why) {
   log_line(node_id_, "cannot render frame " + std::to_string(frame.frame_id) + ": " + why);
-  last_frame_id_ = frame.frame_id;  // answered: a re-sent request gets no second answer
-  send(protocol::FrameFailed{node_id_, head_session_, frame.frame_id, frame.state_seq, why.substr(0, 4000)});
+  last_frame_id_ = frame.frame_id;  // answered: a re-sent request gets the same answer again
+  answered_frame_ = frame.frame_id;
+  answers_ = {protocol::FrameFailed{node_id_, head_session_, frame.frame_id, frame.state_seq, why.substr(0, 4000)}};
+  send(answers_.front());
+}
+
+void DisplayDaemon::resend_answers(const protocol::Frame& frame) {
+  log_limited("resend", "frame " + std::to_string(frame.frame_id) + " asked again: sending its " +
+                            std::to_string(answers_.size()) + " answer(s) again");
+  for (const auto& m : answers_) send(m);
 }
 
 void DisplayDaemon::render_frame(const protocol::Frame& frame) {
@@ -335,6 +510,7 @@ void DisplayDaemon::render_frame(const protocol::Frame& frame) {
   // Render on a worker thread and keep heartbeating meanwhile: a frame that
   // takes longer than the head's node_lost_ms must not look like a dead node.
   // Only the worker touches the GPU until it is done; the sockets stay here.
+  rendering_ = frame.frame_id;
   auto pending = std::async(std::launch::async, [&]() -> Result<FrameResult> {
     if (refine && !caster_->has_refinement_seed(state_->camera, view_)) {
       // Nothing of this view to refine (this daemon joined, or the volume
@@ -346,15 +522,15 @@ void DisplayDaemon::render_frame(const protocol::Frame& frame) {
     }
     return caster_->render(state_->camera, view_, params, options);
   });
-  const auto heartbeat = std::chrono::milliseconds(options_.wall.timeouts.heartbeat_ms);
-  while (pending.wait_for(heartbeat) != std::future_status::ready) send_heartbeat();
   Result<FrameResult> result = make_error("no result");
   try {
-    result = pending.get();
+    result = wait_busy(pending, "rendering frame " + std::to_string(frame.frame_id));
   } catch (const std::exception& e) {  // a device error: this frame fails, the head hears why
+    rendering_ = 0;
     fail_frame(frame, std::string("render: ") + e.what());
     return;
   }
+  rendering_ = 0;
   if (!result) {
     fail_frame(frame, result.error().message);
     return;
@@ -376,8 +552,10 @@ void DisplayDaemon::render_frame(const protocol::Frame& frame) {
   }
   const double present_ms = std::chrono::duration<double, std::milli>(Clock::now() - present_start).count();
   last_frame_id_ = frame.frame_id;
-  send(protocol::FrameDone{node_id_, head_session_, frame.frame_id, state_->state_seq,
-                           result->timings.frame_ms + present_ms + overlay_ms});
+  answered_frame_ = frame.frame_id;
+  answers_ = {protocol::FrameDone{node_id_, head_session_, frame.frame_id, state_->state_seq,
+                                  result->timings.frame_ms + present_ms + overlay_ms}};
+  send(answers_.front());
 
   // After frame_done: the lock need not wait for quality metrics or images.
   const RecordContext context{node_id_, frame.frame_id, state_->volume, state_->transfer_function.name,
@@ -399,7 +577,8 @@ void DisplayDaemon::render_frame(const protocol::Frame& frame) {
     }
     record.breakdown.quality_ms = std::chrono::duration<double, std::milli>(Clock::now() - q_start).count();
   }
-  send(protocol::Record{node_id_, head_session_, frame.frame_id, record});
+  answers_.push_back(protocol::Record{node_id_, head_session_, frame.frame_id, record});
+  send(answers_.back());
 
   if (frame.want_image != protocol::ImageRequest::None) {
     if (overlay_shown) {  // the tile as the node shows it (the edge blending stays the head's)
@@ -427,8 +606,10 @@ void DisplayDaemon::render_frame(const protocol::Frame& frame) {
       image.height = h;
       image.data = encode_png(preview);
     }
-    send(std::move(image));
+    answers_.push_back(std::move(image));
+    send(answers_.back());
   }
+  last_liveness_ = Clock::now();  // the answers say we are alive
 }
 
 }  // namespace voltune

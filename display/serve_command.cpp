@@ -4,6 +4,7 @@
 #include <net/if.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
+#include <signal.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -13,6 +14,7 @@
 
 #include "common/wall_config.hpp"
 #include "display/daemon.hpp"
+#include "display/daemon_token.hpp"
 #include "common/gpu/presenter.hpp"
 #include "common/gpu/window.hpp"
 #include "common/gpu/check.hpp"
@@ -70,6 +72,11 @@ CLI::App* add_serve_command(CLI::App& app, ServeCommandOptions& o) {
       ->capture_default_str();
   cmd->add_flag("--insecure", o.insecure,
                 "Serve a wall whose sockets go beyond loopback without CURVE keys (docs/wall.md, security)");
+  cmd->add_option("--token-file", o.token_file,
+                  "File holding this daemon's token (created 0600 if missing): a restarted daemon is the same node "
+                  "to a head that outlived it (docs/wall.md, security)");
+  cmd->add_option("--exit-with", o.exit_with, "Exit when the process with this pid ends (tests, --local, --demo)")
+      ->check(CLI::Range(1, 1 << 30));
   cmd->add_option("--device", o.gpu.device, "Vulkan device: index or name substring (or VOLTUNE_DEVICE)");
   cmd->add_flag("--validate", o.gpu.validation, "Enable the Vulkan validation layer (or VOLTUNE_VALIDATION=1)");
   return cmd;
@@ -105,6 +112,22 @@ int run_serve_command(const ServeCommandOptions& o) {
     std::cerr << "voltune-display serve: " << o.wall << ": nodes[" << node << "].bind: " << s.error().message
               << "\n";
     return 2;
+  }
+  std::string token;
+  if (!o.token_file.empty()) {
+    auto t = load_or_create_token(o.token_file);
+    if (!t) {
+      std::cerr << "voltune-display serve: --token-file: " << t.error().message << "\n";
+      return 2;
+    }
+    token = *t;
+  }
+  if (o.exit_with > 0 && ::kill(o.exit_with, 0) != 0 && errno == ESRCH) {
+    std::cerr << "voltune-display serve: --exit-with " << o.exit_with << ": no such process\n";
+    return 2;
+  }
+  for (const std::string& warning : port_warnings(*wall)) {
+    std::fprintf(stderr, "[voltune-display %s] warning: %s\n", wall->nodes[node].id.c_str(), warning.c_str());
   }
   try {
     const bool want_window = o.window || o.windowed;
@@ -146,7 +169,8 @@ int run_serve_command(const ServeCommandOptions& o) {
     std::unique_ptr<Presenter> presenter;
     if (window) presenter = std::make_unique<Presenter>(context->device, *window, surface);
 
-    DaemonOptions options{*wall, node, o.reference_cache == "none" ? std::string{} : o.reference_cache};
+    DaemonOptions options{*wall, node, o.reference_cache == "none" ? std::string{} : o.reference_cache, token,
+                          static_cast<pid_t>(o.exit_with)};
     int rc = 0;
     {
       DisplayDaemon daemon(options, *context, presenter.get());

@@ -17,6 +17,8 @@ struct ServeCommandOptions {
   bool windowed = false;  // a plain window of the tile's size (local walls)
   std::string reference_cache = "out/cache/reference";
   bool insecure = false;  // a wall beyond loopback without CURVE keys
+  std::string token_file;  // empty: a new token for this process
+  int exit_with = 0;       // pid: exit when it ends (0: never)
   GpuOptions gpu;
 };
 

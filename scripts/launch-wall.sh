@@ -13,18 +13,23 @@
 #         meanwhile has its log's last lines printed; exit code 1.
 # stop    SIGTERM to every node's daemon, up to VOLTUNE_WALL_STOP_TIMEOUT seconds
 #         (default 10) for it to exit, then SIGKILL; exit code 1 if a daemon
-#         could not be stopped. stop and status also find a node's daemon of
-#         this wall file that has no pid file (/proc), e.g. another run folder's.
+#         could not be stopped.
 # status  exit code 0 when every node's daemon runs, else 1.
-# A pid counts only while /proc/PID/cmdline is that node's
-# `voltune-display serve --wall WALL --node ID`: a stale pid file (dead pid,
-# or a pid now used by another process) is reported and removed, its pid is
-# never signalled. Bad input (wall file, node id, host) exits 2.
+# A daemon is this launch's only through its run folder's pid file
+# ("PID STARTTIME UID NETNS"): while /proc/PID/cmdline is that node's
+# `voltune-display serve --wall WALL --node ID`, with that start time, and the
+# process is this user's and in this network namespace. Nothing else is ever
+# adopted or signalled: a stale pid file (dead pid, or a pid now used by
+# another process) is reported and removed; one naming another user's or
+# namespace's daemon is reported and left alone (start refuses that folder).
+# Bad input (wall file, node id, host) exits 2.
 #
 # Environment:
 #   VOLTUNE_WALL_RUN_DIR  folder of the pid files and logs (ID.pid, ID.log), on
 #                         every node's host; default out/wall-logs/<wall file name>/
-#                         in the checkout
+#                         in the checkout, with "@uidN" appended for a user who does
+#                         not own the checkout and "@netINODE" inside a network
+#                         namespace other than pid 1's
 #   VOLTUNE_BUILD_DIR     build folder holding display/voltune-display (default build/)
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -47,7 +52,15 @@ stop_timeout=${VOLTUNE_WALL_STOP_TIMEOUT:-10}
 build_dir=$(realpath -m "${VOLTUNE_BUILD_DIR:-$root/build}")
 display="$build_dir/display/voltune-display"
 name=$(basename "$wall" .json)
-run_dir=$(realpath -m "${VOLTUNE_WALL_RUN_DIR:-$root/out/wall-logs/$name}")
+# The default run folder is this user's and network namespace's own: another
+# user of the checkout, or a launch inside another namespace, gets another.
+default_run="$root/out/wall-logs/$name"
+[ "$(id -u)" = "$(stat -c %u "$root")" ] || default_run+="@uid$(id -u)"
+netns=$(readlink /proc/self/ns/net 2>/dev/null || true)
+if [ -n "$netns" ] && [ "$netns" != "$(readlink /proc/1/ns/net 2>/dev/null || true)" ]; then
+  netns=${netns#net:[}; default_run+="@net${netns%]}"
+fi
+run_dir=$(realpath -m "${VOLTUNE_WALL_RUN_DIR:-$default_run}")
 
 # Node ids are what the binaries accept (1..64 of A-Z a-z 0-9 . _ -, not
 # "all"); hosts are DNS names, IP addresses or ssh aliases, optionally user@.
@@ -110,33 +123,61 @@ is_daemon() {  # PID WALL ID: PID is `voltune-display serve ... --wall WALL ... 
   done
   [ $w = 1 ] && [ $n = 1 ]
 }
+# A process's identity beyond its pid (pids are reused, and /proc shows other
+# users' and other network namespaces' processes): "STARTTIME UID NETNS".
+identity() {  # PID
+  local stat rest f uid="" k v netns
+  read -r stat 2>/dev/null < "/proc/$1/stat" || return 1
+  rest=${stat##*) }
+  read -r -a f <<<"$rest"
+  while read -r k v _; do [ "$k" = Uid: ] && uid=$v && break; done 2>/dev/null < "/proc/$1/status"
+  netns=$(readlink "/proc/$1/ns/net" 2>/dev/null) || netns=unreadable
+  [ -n "${f[19]:-}" ] && [ -n "$uid" ] || return 1
+  echo "${f[19]} $uid $netns"
+}
+me=$(identity $$)
+my_uid=${me#* }; my_uid=${my_uid%% *}
+my_netns=${me##* }
 describe() {  # PID: what that pid is now
   if ! alive "$1"; then echo "no such process"; return; fi
   local c; c=$(tr '\0' ' ' 2>/dev/null < "/proc/$1/cmdline" | cut -c1-80)
   echo "another process: ${c:-?}"
 }
-# Sets `daemons` to the pids of this node's daemons: the pid file's when it
-# is one, and any other found in /proc (started without this run folder).
-# A stale pid file is reported and removed.
+# Sets `daemons` to the pid of this node's daemon started from this run
+# folder: the pid file's ("PID STARTTIME UID NETNS") while that process is
+# this node's daemon with the same start time, and this user's and network
+# namespace's. No other process is ever adopted. A pid file of a dead or
+# reused pid is removed; one naming a live daemon of another user or
+# namespace is left alone and reported (`foreign` set).
 find_daemons() {  # LABEL PIDFILE WALL ID
-  local label=$1 pidfile=$2 wall=$3 id=$4 pid="" p
-  daemons=()
-  if [ -f "$pidfile" ]; then
-    pid=$(head -c 32 "$pidfile" 2>/dev/null | tr -dc 0-9)
-    if [ -n "$pid" ] && is_daemon "$pid" "$wall" "$id"; then
-      daemons+=("$pid")
-    else
-      echo "$label: stale pid file $pidfile (pid ${pid:-none}: $( [ -n "$pid" ] && describe "$pid" || echo unreadable)); removed, nothing signalled"
-      rm -f "$pidfile"
-      pid=""
-    fi
+  local label=$1 pidfile=$2 wall=$3 id=$4 line pid start uid netns now
+  daemons=() foreign=""
+  [ -f "$pidfile" ] || return 0
+  line=$(head -c 256 "$pidfile" 2>/dev/null | head -n 1)
+  read -r pid start uid netns _ <<<"$line"
+  if ! [[ ${pid:-} =~ ^[1-9][0-9]{0,9}$ && ${start:-} =~ ^[0-9]+$ && ${uid:-} =~ ^[0-9]+$ && -n ${netns:-} ]]; then
+    echo "$label: unreadable pid file $pidfile ('${line:0:60}'); removed, nothing signalled"
+    rm -f "$pidfile"; return 0
   fi
-  for p in /proc/[0-9]*; do
-    p=${p#/proc/}
-    [ "$p" = "$pid" ] && continue
-    is_daemon "$p" "$wall" "$id" && daemons+=("$p")
-  done
-  return 0
+  now=$(identity "$pid") || now=""
+  if ! is_daemon "$pid" "$wall" "$id"; then
+    echo "$label: stale pid file $pidfile (pid $pid: $(describe "$pid")); removed, nothing signalled"
+    rm -f "$pidfile"; return 0
+  fi
+  if [ "${now%% *}" != "$start" ]; then
+    echo "$label: stale pid file $pidfile (pid $pid: a daemon started later than the one of that file); removed, nothing signalled"
+    rm -f "$pidfile"; return 0
+  fi
+  if [ "$now" != "$start $my_uid $my_netns" ]; then
+    foreign="pid $pid, of uid ${now#* }"
+    foreign="${foreign% *} in network namespace ${now##* } (this is uid $my_uid in $my_netns)"
+    return 0
+  fi
+  daemons+=("$pid")
+}
+write_pidfile() {  # PIDFILE PID
+  local who; who=$(identity "$2") || return 1
+  echo "$2 $who" >"$1.tmp" && mv -f "$1.tmp" "$1"
 }
 marker() { printf -- '--- launch-wall: start of %s' "$1"; }
 op=$1; shift
@@ -144,14 +185,18 @@ case "$op" in
   status)  # LABEL RUN WALL ID
     label=$1 run=$2 wall=$3 id=$4
     find_daemons "$label" "$run/$id.pid" "$wall" "$id"
+    if [ -n "$foreign" ]; then echo "$label: not running here ($run/$id.pid names a daemon not ours: $foreign; left alone)"; exit 1; fi
     if [ ${#daemons[@]} = 0 ]; then echo "$label: not running"; exit 1; fi
-    if [ -f "$run/$id.pid" ]; then echo "$label: running (pid ${daemons[*]})"
-    else echo "$label: running (pid ${daemons[*]}, no pid file in $run)"; fi
+    echo "$label: running (pid ${daemons[*]})"
     ;;
   start)  # LABEL RUN WALL ID ROOT DISPLAY [serve flags...]; exit 3: already running
     label=$1 run=$2 wall=$3 id=$4 root=$5 bin=$6; shift 6
     pidfile="$run/$id.pid" log="$run/$id.log"
     find_daemons "$label" "$pidfile" "$wall" "$id"
+    if [ -n "$foreign" ]; then
+      echo "$label: not started: the run folder $run is in use by a daemon not ours ($foreign); nothing signalled (give this wall its own VOLTUNE_WALL_RUN_DIR)"
+      exit 1
+    fi
     if [ ${#daemons[@]} != 0 ]; then echo "$label: already running (pid ${daemons[*]})"; exit 3; fi
     [ -x "$bin" ] || { echo "$label: no executable $bin (build first)"; exit 1; }
     mkdir -p "$run" && cd "$root" || exit 1
@@ -160,37 +205,39 @@ case "$op" in
     # Not a process group leader (no job control here), so setsid execs
     # without forking: $! is the daemon itself.
     if command -v setsid >/dev/null; then
-      setsid nohup "$bin" serve --wall "$wall" --node "$id" "$@" </dev/null >>"$log" 2>&1 &
+      setsid nohup "$bin" serve --wall "$wall" --node "$id" --token-file "$run/$id.token" "$@" </dev/null >>"$log" 2>&1 &
     else
-      nohup "$bin" serve --wall "$wall" --node "$id" "$@" </dev/null >>"$log" 2>&1 &
+      nohup "$bin" serve --wall "$wall" --node "$id" --token-file "$run/$id.token" "$@" </dev/null >>"$log" 2>&1 &
     fi
     pid=$!
-    echo "$pid" >"$pidfile.tmp" && mv -f "$pidfile.tmp" "$pidfile"
+    write_pidfile "$pidfile" "$pid" || { echo "$label: cannot write $pidfile (or pid $pid exited at once; log $log)"; exit 1; }
     echo "$label: started (pid $pid, log $log)"
     ;;
   check)  # LABEL RUN WALL ID: 0 up, 10 still starting, 1 exited (log's last lines printed)
     label=$1 run=$2 wall=$3 id=$4
     pidfile="$run/$id.pid" log="$run/$id.log"
-    pid=$(head -c 32 "$pidfile" 2>/dev/null | tr -dc 0-9)
+    read -r pid start _ 2>/dev/null <"$pidfile"
     since=$(awk -v m="$(marker "$id")" 'index($0, m) == 1 { s = "" } { s = s $0 "\n" } END { printf "%s", s }' "$log" 2>/dev/null)
-    if [ -n "$pid" ] && alive "$pid"; then
-      if is_daemon "$pid" "$wall" "$id" &&
-         awk -v p="[voltune-display $id] tile " 'index($0, p) == 1 { f = 1 } END { exit !f }' <<<"$since"; then
+    if [[ ${pid:-} =~ ^[1-9][0-9]{0,9}$ ]] && [ "$(identity "$pid")" = "${start:-} $my_uid $my_netns" ] &&
+       is_daemon "$pid" "$wall" "$id"; then
+      if awk -v p="[voltune-display $id] tile " 'index($0, p) == 1 { f = 1 } END { exit !f }' <<<"$since"; then
         echo "$label: up (pid $pid)"; exit 0
       fi
       exit 10
     fi
     echo "$label: exited at start; last lines of $log:"
     tail -n 15 <<<"$since" | sed 's/^/    /'
-    [ -n "$pid" ] && ! is_daemon "$pid" "$wall" "$id" && rm -f "$pidfile"
+    rm -f "$pidfile"
     exit 1
     ;;
   stop)  # LABEL RUN WALL ID TIMEOUT_S
     label=$1 run=$2 wall=$3 id=$4 timeout=$5
     pidfile="$run/$id.pid"
     find_daemons "$label" "$pidfile" "$wall" "$id"
+    if [ -n "$foreign" ]; then echo "$label: not running here ($pidfile names a daemon not ours: $foreign; left alone)"; exit 0; fi
     if [ ${#daemons[@]} = 0 ]; then echo "$label: not running"; rm -f "$pidfile"; exit 0; fi
-    left() { local p; remaining=(); for p in "${daemons[@]}"; do is_daemon "$p" "$wall" "$id" && remaining+=("$p"); done; return 0; }
+    ours=$(identity "${daemons[0]}")
+    left() { remaining=(); is_daemon "${daemons[0]}" "$wall" "$id" && [ "$(identity "${daemons[0]}")" = "$ours" ] && remaining+=("${daemons[0]}"); return 0; }
     kill -TERM "${daemons[@]}" 2>/dev/null
     how=SIGTERM
     for ((i = 0; i < timeout * 10; i++)); do left; [ ${#remaining[@]} = 0 ] && break; sleep 0.1; done

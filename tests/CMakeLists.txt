@@ -7,6 +7,12 @@ set(VOLTUNE_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "Share
 add_library(voltune_catch_main STATIC catch_main.cpp)
 target_link_libraries(voltune_catch_main PUBLIC Catch2::Catch2)
 
+# What several test programs share (tests/support/): free ports outside the
+# local port range, a TCP proxy that can drop what it carries.
+add_library(voltune_test_support STATIC support/ports.cpp support/tcp_proxy.cpp)
+target_include_directories(voltune_test_support PUBLIC "${PROJECT_SOURCE_DIR}")
+target_link_libraries(voltune_test_support PUBLIC voltune_common PRIVATE voltune_warnings)
+
 # Pure CPU tests of common/.
 file(GLOB test_common_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/common/*.cpp")
 add_executable(test_common ${test_common_sources})
@@ -19,7 +25,7 @@ catch_discover_tests(test_common EXTRA_ARGS -w NoTests PROPERTIES TIMEOUT 120)
 # Tests of display/ on the Vulkan device (lavapipe in CI), validation layer on.
 file(GLOB test_display_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/display/*.cpp")
 add_executable(test_display ${test_display_sources})
-target_link_libraries(test_display PRIVATE voltune_display voltune_catch_main voltune_warnings)
+target_link_libraries(test_display PRIVATE voltune_display voltune_daemon voltune_catch_main voltune_warnings)
 target_compile_definitions(test_display PRIVATE VOLTUNE_SHARED_DATA="${VOLTUNE_SHARED_DATA}"
   VOLTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 catch_discover_tests(test_display EXTRA_ARGS -w NoTests PROPERTIES TIMEOUT 300)
@@ -67,7 +73,8 @@ catch_discover_tests(test_head EXTRA_ARGS -w NoTests PROPERTIES TIMEOUT 120)
 # head session in the test (tag [wall]).
 file(GLOB test_wall_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/wall/*.cpp")
 add_executable(test_wall ${test_wall_sources})
-target_link_libraries(test_wall PRIVATE voltune_head_wall voltune_display voltune_catch_main voltune_warnings)
+target_link_libraries(test_wall PRIVATE voltune_head_wall voltune_display voltune_test_support voltune_catch_main
+                      voltune_warnings)
 catch_discover_tests(test_wall EXTRA_ARGS -w NoTests PROPERTIES TIMEOUT 300 LABELS wall
                      ENVIRONMENT "VOLTUNE_DISPLAY=$<TARGET_FILE:voltune-display>")
 
@@ -81,7 +88,7 @@ set_tests_properties(sweep.e2e PROPERTIES TIMEOUT 300 LABELS "sweep;wall")
 # the local wall under Xvfb with lavapipe, screenshot checked (label gui).
 file(GLOB test_gui_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/gui/*.cpp")
 add_executable(test_gui ${test_gui_sources} wall/fake_peers.cpp)
-target_link_libraries(test_gui PRIVATE voltune_gui_model voltune_catch_main voltune_warnings)
+target_link_libraries(test_gui PRIVATE voltune_gui_model voltune_test_support voltune_catch_main voltune_warnings)
 catch_discover_tests(test_gui EXTRA_ARGS -w NoTests PROPERTIES TIMEOUT 60 LABELS gui)
 add_test(NAME gui.demo COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/gui/gui_demo_test.sh"
          $<TARGET_FILE:voltune-head> $<TARGET_FILE:voltune-display> "${PROJECT_SOURCE_DIR}")
@@ -114,10 +121,18 @@ set_tests_properties(wall.netns PROPERTIES TIMEOUT 240 LABELS "wall" SKIP_RETURN
 
 # scripts/launch-wall.sh as operators use it: daemons it starts kept across
 # several head sessions (each renders its own scene), a killed head, stop,
-# stale pid files, a daemon failing at start, hostile node ids, the ssh path.
+# stale pid files, a daemon failing at start, hostile node ids, the ssh path,
+# two network namespaces with one wall file (needs root; else that case skips).
 add_test(NAME wall.launch COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/wall/launch_wall_test.sh"
          "${PROJECT_BINARY_DIR}" "${PROJECT_SOURCE_DIR}")
 set_tests_properties(wall.launch PROPERTIES TIMEOUT 300 LABELS wall)
+
+# Issue 22: a record port inside the kernel's local port range (namespaces of
+# the test's own): daemons kept across sessions join every one of 20 within
+# 5 s, though their records sockets connect to themselves. Needs root.
+add_test(NAME wall.port-range COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/wall/port_range_join_test.sh"
+         $<TARGET_FILE:voltune-head> "${PROJECT_BINARY_DIR}" "${PROJECT_SOURCE_DIR}")
+set_tests_properties(wall.port-range PROPERTIES TIMEOUT 240 LABELS wall SKIP_RETURN_CODE 77)
 
 # The loaders and JSON-file readers built again with ASan + UBSan, whatever
 # the build type, and run on every bad file of issue 12 and on good files of
@@ -126,7 +141,7 @@ set_tests_properties(wall.launch PROPERTIES TIMEOUT 300 LABELS wall)
 set(voltune_probe_sources
   common/base64.cpp common/camera.cpp common/jet_volume.cpp common/metaimage_loader.cpp common/nrrd_loader.cpp
   common/procedural_volumes.cpp common/raw_loader.cpp common/render_params.cpp common/strict_json.cpp
-  common/text_values.cpp common/transfer_function.cpp common/paraview_tf.cpp common/volume.cpp common/volume_detail.cpp
+  common/text_values.cpp common/transfer_function.cpp common/paraview_tf.cpp common/volume.cpp common/volume_detail.cpp common/regular_file.cpp
   common/volume_io.cpp common/vti_loader.cpp common/wall_config.cpp head/wall/session_script.cpp
   head/study/sweep_views.cpp)
 list(TRANSFORM voltune_probe_sources PREPEND "${PROJECT_SOURCE_DIR}/")

@@ -226,7 +226,7 @@ void SyntheticWall::run() {
       for (Node& n : nodes) {
         if (n.welcomed && now - n.last_sent < beat) continue;
         if (!n.welcomed) {
-          n.send(protocol::Hello{n.id, static_cast<std::int64_t>(getpid()), "synthetic GPU", protocol::kProtocolVersion, {}});
+          n.send(protocol::Hello{n.id, static_cast<std::int64_t>(getpid()), "synthetic GPU", protocol::kProtocolVersion, {}, protocol::new_token()});
         } else {
           n.send(protocol::Heartbeat{n.id, session, n.state_seq, n.last_frame});
         }

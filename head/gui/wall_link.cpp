@@ -57,7 +57,7 @@ Result<std::unique_ptr<WallLink>> WallLink::open(const WallConfig& wall, const p
   model.set_nodes(ids);
   link->wanted_ = initial;
   link->wanted_shared_ = initial;
-  link->session_->set_state(initial);
+  if (auto s = link->session_->set_state(initial); !s) return s.error();
   link->stats_shared_.state_broadcasts = 1;
   link->thread_ = std::thread([self] { self->run(); });
   return link;
@@ -263,7 +263,16 @@ void WallLink::run() {
         refresh_nodes();
         continue;
       }
-      if (state) session_->set_state(*state);
+      if (state) {
+        if (auto s = session_->set_state(*state); !s) {
+          // The daemons would refuse it (e.g. a transfer function too large
+          // for the wire): say so once per change and keep the last state.
+          on_log("head", "state not sent: " + s.error().message);
+          session_->pump(kTurn);
+          refresh_nodes();
+          continue;
+        }
+      }
       if (control_) control_->frame_asked(session_->next_frame_id());
       if (overlay) {
         if (auto s = session_->set_overlay(overlay->first, overlay->second); !s) on_log("head", s.error().message);

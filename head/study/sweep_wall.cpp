@@ -28,7 +28,7 @@ Result<std::vector<FrameSample>> WallMeasurer::measure(std::size_t view, const R
   state.reference_params = scene_.reference_params;
   state.camera = scene_.cameras[view];
   state.params = params;
-  session_.set_state(state);
+  if (auto s = session_.set_state(state); !s) return s.error();
   if (!captured_[view]) {
     // Every daemon renders (or finds in its cache) this view's reference
     // before the next frame; later frames of the view carry psnr/mssim.

@@ -61,7 +61,11 @@ Result<std::unique_ptr<LocalWall>> LocalWall::start(const std::string& wall_path
 
 Status LocalWall::spawn(std::size_t i) {
   const std::string log = options_.log_dir + "/" + node_ids_[i] + ".log";
-  std::vector<std::string> args = {options_.display_binary, "serve", "--wall", wall_path_, "--node", node_ids_[i]};
+  // The token file keeps a restarted daemon the same node to this head;
+  // --exit-with ends the daemons with this process, however it ends.
+  std::vector<std::string> args = {options_.display_binary, "serve", "--wall", wall_path_, "--node", node_ids_[i],
+                                   "--token-file", options_.log_dir + "/" + node_ids_[i] + ".token",
+                                   "--exit-with", std::to_string(getpid())};
   args.insert(args.end(), options_.extra_args.begin(), options_.extra_args.end());
   const pid_t pid = fork();
   if (pid < 0) return make_error(std::string("cannot start a display daemon: ") + std::strerror(errno));

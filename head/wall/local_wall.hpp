@@ -22,7 +22,9 @@ struct LocalWallOptions {
 
 class LocalWall {
  public:
-  // Spawns `voltune-display serve --wall WALL --node I` for every node.
+  // Spawns `voltune-display serve --wall WALL --node I` for every node, each
+  // with a token file in log_dir (a restarted node is the same daemon to the
+  // head) and --exit-with this process (none outlives it, however it ends).
   static Result<std::unique_ptr<LocalWall>> start(const std::string& wall_path, const WallConfig& wall,
                                                   const LocalWallOptions& options);
   // Asks nothing: sends SIGTERM to the daemons still running and reaps them

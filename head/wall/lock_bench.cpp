@@ -40,7 +40,10 @@ int run_lock_bench(const LockBenchOptions& o) {
   state.camera = orbit_camera(box, 0, 0, 20.0);
   state.transfer_function = *preset_transfer_function("grey");
   state.reference_params = reference_params(state.params);
-  session.set_state(state);
+  if (auto s = session.set_state(state); !s) {
+    std::cerr << "voltune-head bench-lock: " << s.error().message << "\n";
+    return 1;
+  }
   if (!session.wait_for_nodes(std::chrono::milliseconds(static_cast<long>(o.join_timeout_s * 1000)))) {
     std::cerr << "voltune-head bench-lock: not every node joined\n";
     return 1;
@@ -51,7 +54,7 @@ int run_lock_bench(const LockBenchOptions& o) {
   for (std::uint32_t f = 0; f < o.frames; ++f) {
     if (o.change_state) {
       state.camera = orbit_camera(box, f * 0.1, 0, 20.0);
-      session.set_state(state);
+      (void)session.set_state(state);  // a camera on the same orbit: as valid as the first
     }
     const FrameOutcome out = session.run_frame();
     lock.push_back(out.lock_ms);

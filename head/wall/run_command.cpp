@@ -58,6 +58,7 @@ int run_run_command(const RunCommandOptions& o) {
   if (!std::isnan(o.budget_ms)) run.budget_ms = o.budget_ms;
   run.join_timeout = std::chrono::milliseconds(static_cast<long>(o.join_timeout_s * 1000));
   run.wall_path = o.wall;
+  run.script_path = o.script;
   return run_session(*wall, *script, run);
 }
 
@@ -256,7 +257,42 @@ class BatchRun {
     writer_ = std::make_unique<RecordWriter>(std::move(writer).value());
     for (const auto& step : script_.steps) total_frames_ += step.frames;
     if (auto s = prepare_plot(); !s) return fail(s.error().message, 2);
+    if (auto s = check_states(); !s) return fail(s.error().message, 2);
     return std::nullopt;
+  }
+
+  // Every state the script will send, checked as the daemons will check it
+  // (a transfer function or camera they refuse would only show as a wait).
+  Status check_states() const {
+    protocol::State state = first_state();
+    if (auto s = WallSession::check_state(state); !s) return make_error(options_.script_path + ": " + s.error().message);
+    std::vector<OrbitSpec> path = {script_.camera};
+    for (std::size_t i = 0; i < script_.steps.size(); ++i) {
+      const SessionStep& step = script_.steps[i];
+      const std::string at = options_.script_path + ": steps[" + std::to_string(i) + "]";
+      if (step.transfer_function) {
+        state.transfer_function = *step.transfer_function;
+        if (auto s = WallSession::check_state(state); !s) return make_error(at + ".transfer_function: " + s.error().message);
+      }
+      if (step.camera_given) path = step.camera_path;
+      for (std::uint32_t f = 0; f < step.frames; ++f) {
+        const double t = step.frames > 1 ? static_cast<double>(f) / (step.frames - 1) : 0.0;
+        if (auto s = protocol::check_camera(camera_at(interpolate(path, t), box_)); !s) {
+          return make_error(at + ": the camera of frame " + std::to_string(f + 1) + ": " + s.error().message);
+        }
+      }
+    }
+    return ok_status();
+  }
+
+  protocol::State first_state() const {
+    protocol::State state;
+    state.camera = camera_at(script_.camera, box_);
+    state.params = script_.params;
+    state.transfer_function = script_.transfer_function;
+    state.volume = script_.volume;
+    state.reference_params = script_.reference_params;
+    return state;
   }
 
   // plot_on / plot_rect: the ids must be the wall's; the plot's model shows
@@ -341,20 +377,27 @@ class BatchRun {
   }
 
   void join() {
-    protocol::State state;
-    state.camera = camera_at(script_.camera, box_);
-    state.params = script_.params;
-    state.transfer_function = script_.transfer_function;
-    state.volume = script_.volume;
-    state.reference_params = script_.reference_params;
-    session_->set_state(state);
+    (void)session_->set_state(first_state());  // check_states() took it
     all_joined_ = session_->wait_for_nodes(options_.join_timeout);
     never_joined_ = not_live(*session_);
     if (!all_joined_) {
+      join_problems_ = session_->join_problems();
+      for (const std::string& p : join_problems_) std::fprintf(stderr, "voltune-head run: %s\n", p.c_str());
       const std::string hint = never_joined_hint(never_joined_, options_.wall_path);
       std::fprintf(stderr, "voltune-head run: %s\n", hint.c_str());
       events_.push_back(hint);
     }
+  }
+
+  // A state the checks let through but the session refuses ends the run.
+  bool send_state(const protocol::State& state) {
+    if (auto s = session_->set_state(state); !s) {
+      events_.push_back("state not sent: " + s.error().message);
+      std::fprintf(stderr, "voltune-head run: state not sent: %s\n", s.error().message.c_str());
+      step_failed_ = true;
+      return false;
+    }
+    return true;
   }
 
   void run_steps() {
@@ -382,7 +425,7 @@ class BatchRun {
       if (step.transfer_function) {
         protocol::State next = session_->state();
         next.transfer_function = *step.transfer_function;
-        session_->set_state(next);
+        if (!send_state(next)) break;
       }
       for (std::uint32_t f = 0; f < step.frames && StopSignals::caught() == 0 && !step_failed_; ++f) {
         const double t = step.frames > 1 ? static_cast<double>(f) / (step.frames - 1) : 0.0;
@@ -408,7 +451,17 @@ class BatchRun {
     } else {
       next.params = params;
     }
-    session_->set_state(next);
+    if (!send_state(next)) return false;
+    if (session_->live_nodes() == 0) {
+      // Every node is gone: frames now would render nothing and count nothing.
+      const std::string why = "no node is live at frame " + std::to_string(session_->next_frame_id()) + " of step '" +
+                              step.name + "': the run stops";
+      events_.push_back(why);
+      std::fprintf(stderr, "voltune-head run: %s\n", why.c_str());
+      for (const std::string& p : session_->join_problems()) std::fprintf(stderr, "voltune-head run: %s\n", p.c_str());
+      step_failed_ = true;
+      return false;
+    }
     if ((f == 0 && step.capture_reference) || step.reference_every_frame) {
       session_->command(protocol::CommandKind::CaptureReference);
     }
@@ -462,6 +515,7 @@ class BatchRun {
         stop_signal_ != 0 ? nlohmann::json(stop_signal_ == SIGINT ? "SIGINT" : "SIGTERM") : nlohmann::json(nullptr);
     summary["all_nodes_joined"] = all_joined_;
     summary["never_joined"] = never_joined_;
+    summary["join_problems"] = join_problems_;
     t.records_missing = missing_.size() + session_->records_expired();
     summary["records_missing"] = t.records_missing;
     summary["record_write_failures"] = write_failures_;
@@ -567,6 +621,7 @@ class BatchRun {
   std::uint64_t total_frames_ = 0, frames_done_ = 0, last_frame_ = 0;
   bool all_joined_ = false, step_failed_ = false, wall_complete_ = false;
   std::vector<std::string> never_joined_;
+  std::vector<std::string> join_problems_;
   std::vector<std::pair<std::string, std::uint64_t>> missing_;
   int stop_signal_ = 0;
 };

@@ -29,6 +29,7 @@ struct RunOptions {
   std::optional<double> budget_ms;
   std::string controller;
   std::string wall_path;
+  std::string script_path = "session script";  // names the script in errors
 };
 
 struct RunCommandOptions {

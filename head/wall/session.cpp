@@ -27,8 +27,6 @@ std::string new_session_id() {
   return buf;
 }
 
-// After a state change that loads a volume, nodes may be busy that long.
-constexpr milliseconds kVolumeLoadLimit{120'000};
 // How often the full state goes out on "all" for late joiners.
 constexpr milliseconds kStateRebroadcast{1000};
 // Rejections logged per node in full before only every 1000th is: a flood of
@@ -86,9 +84,11 @@ WallSession::WallSession(const WallConfig& wall, SessionSinks sinks)
   events_.set(zmq::sockopt::sndhwm, 100000);
   records_.set(zmq::sockopt::linger, 0);
   records_.set(zmq::sockopt::rcvhwm, 100000);
-  // Daemons name their connection (a random routing id of their own); one
-  // that reconnects takes its old pipe over instead of being refused.
-  records_.set(zmq::sockopt::router_handover, true);
+  // Daemons name their connection (a random routing id of their own). No
+  // handover: a second connection with a live one's routing id is ignored by
+  // ZeroMQ (anyone who reads the plaintext greeting knows the id); a daemon
+  // whose connection went bad opens a new one and says hello with its token.
+  records_.set(zmq::sockopt::router_handover, false);
   // A message larger than any valid one is dropped by ZeroMQ before it is
   // even buffered: a flood of huge frames cannot exhaust the head's memory.
   records_.set(zmq::sockopt::maxmsgsize, static_cast<std::int64_t>(protocol::kMaxTileImageBytes));
@@ -119,6 +119,29 @@ std::size_t WallSession::index_of(const NodeState& node) const {
   return static_cast<std::size_t>(&node - nodes_.data());
 }
 
+std::vector<std::string> WallSession::join_problems() const {
+  std::vector<std::string> out;
+  const std::string records = head_record_bind_endpoint(wall_), events = head_event_bind_endpoint(wall_);
+  for (const auto& n : nodes_) {
+    if (n.live) continue;
+    if (!n.heard) {
+      out.push_back(n.id + ": never heard: no message naming it reached " + records +
+                    " (is its daemon running? can it reach the head's address?)");
+    } else if (n.connection.empty()) {
+      out.push_back(n.id + ": heard, but never from a connection that may speak for it (another daemon holds the "
+                           "name, or only heartbeats of an earlier head came)");
+    } else if (!n.joined) {
+      out.push_back(n.id + ": heard (" + std::to_string(n.hellos) + " hellos) but it never answered any of " +
+                    std::to_string(n.welcomes) + " welcomes: the head's events on " + events +
+                    " do not reach it (a firewall, or another program on that port?)");
+    } else {
+      out.push_back(n.id + ": lost (" + std::to_string(n.times_lost) + " times), silent for " +
+                    std::to_string(static_cast<long>(ms_between(n.last_seen, Clock::now()))) + " ms");
+    }
+  }
+  return out;
+}
+
 std::size_t WallSession::live_nodes() const {
   return static_cast<std::size_t>(std::count_if(nodes_.begin(), nodes_.end(), [](const NodeState& n) { return n.live; }));
 }
@@ -130,18 +153,47 @@ void WallSession::publish(const std::string& topic, protocol::AnyMessage body) {
   events_.send(zmq::buffer(bytes), zmq::send_flags::none);
 }
 
-void WallSession::set_state(protocol::State state) {
+Status WallSession::check_state(const protocol::State& state) {
+  protocol::State probe = state;
+  if (probe.head_session.empty()) probe.head_session = "check";
+  const auto parsed = protocol::parse_message(protocol::encode({1, probe}), "state", protocol::Channel::Events);
+  if (!parsed) return make_error(parsed.error().message + " (the display daemons would refuse this state)");
+  return ok_status();
+}
+
+Status WallSession::set_state(protocol::State state) {
   state.head_session = session_id_;
   state.state_seq = state_->state_seq + 1;
-  state_loads_volume_ = state.volume != last_volume_;
-  last_volume_ = state.volume;
+  if (auto s = check_state(state); !s) return s;
   state_ = std::make_shared<const protocol::State>(std::move(state));
   publish(std::string(protocol::kTopicAll), *state_);
   last_state_broadcast_ = Clock::now();
+  return ok_status();
+}
+
+void WallSession::reply(const std::string& connection, protocol::AnyMessage body) {
+  const std::string bytes = protocol::encode({++reply_seq_, std::move(body)});
+  // Not routable (the connection is gone): ZeroMQ drops it, which is right.
+  records_.send(zmq::buffer(connection), zmq::send_flags::sndmore | zmq::send_flags::dontwait);
+  records_.send(zmq::buffer(bytes), zmq::send_flags::dontwait);
+}
+
+void WallSession::ack_stranger(const std::string& connection, const NodeState& node) {
+  const auto now = Clock::now();
+  auto& last = stranger_acks_[connection];
+  if (now - last < milliseconds(wall_.timeouts.heartbeat_ms)) return;
+  last = now;
+  if (stranger_acks_.size() > 4096) {  // forgotten after a while: a flood of new ids stays bounded
+    for (auto it = stranger_acks_.begin(); it != stranger_acks_.end();) {
+      it = now - it->second > milliseconds(10'000) ? stranger_acks_.erase(it) : std::next(it);
+    }
+  }
+  reply(connection, protocol::Ack{node.id, session_id_, false});
 }
 
 void WallSession::welcome(NodeState& node) {
   node.last_welcome = Clock::now();
+  ++node.welcomes;
   publish(node.id, protocol::Welcome{node.id, session_id_});
   if (state_->state_seq > 0) publish(node.id, *state_);
   if (auto o = overlays_.find(node.id); o != overlays_.end()) publish(node.id, o->second);
@@ -181,23 +233,38 @@ void WallSession::refuse(NodeState* node, bool foreign, const std::string& why) 
   }
 }
 
-bool WallSession::accept_connection(NodeState& node, const std::string& connection, bool may_claim,
+bool WallSession::accept_connection(NodeState& node, const std::string& connection, const protocol::Hello* hello,
                                     std::string_view type) {
   if (node.connection == connection) return true;
-  // The name stays with its connection while that one is live or was heard
-  // within node_lost_ms; after that a hello or heartbeat may take it (a
-  // daemon that restarted, or reconnected without its routing id).
-  const bool held = !node.connection.empty() &&
-                    (node.live || Clock::now() - node.last_seen < milliseconds(wall_.timeouts.node_lost_ms));
-  if (may_claim && !held) {
-    if (!node.connection.empty()) log(node.id, "speaks from a new connection now");
+  // The first hello of the session claims the name; after that only the
+  // same daemon (its token) takes it to a new connection, lost or not: a
+  // lost node's name is not free for the next program that asks.
+  if (hello != nullptr && node.connection.empty()) {
+    node.connection = connection;
+    node.token = hello->token;
+    return true;
+  }
+  if (hello != nullptr && hello->token == node.token) {
+    ++node.reconnects;
+    log(node.id, "the same daemon on a new connection (" + std::to_string(node.reconnects) + " so far)");
     node.connection = connection;
     return true;
   }
   refuse(&node, true,
-         "a '" + std::string(type) + "' naming node '" + node.id +
-             "' from a connection other than the one that holds its name");
+         "a '" + std::string(type) + "' naming node '" + node.id + "' from a connection other than the one that " +
+             (hello != nullptr ? "holds its name, with another daemon's token" : "holds its name"));
   return false;
+}
+
+void WallSession::on_hello(NodeState& node, const std::string& connection, const protocol::Hello& m) {
+  node.last_seen = Clock::now();
+  ++node.hellos;
+  if (node.device != m.device) log(node.id, "hello from " + m.device);
+  node.device = m.device;
+  reply(connection, protocol::Ack{node.id, session_id_, true});
+  // Repeated hellos (a daemon that waited for a head queued them, or its
+  // welcome is on its way) get one welcome a heartbeat period.
+  if (node.welcomes == 0 || Clock::now() - node.last_welcome >= milliseconds(wall_.timeouts.heartbeat_ms)) welcome(node);
 }
 
 // handle() has refused answers of other sessions already.
@@ -213,10 +280,14 @@ WallSession::AskedFrame* WallSession::asked_of(NodeState& node, std::uint64_t fr
   return &it->second;
 }
 
-void WallSession::on_heartbeat(NodeState& node, const protocol::Heartbeat& m) {
+void WallSession::on_heartbeat(NodeState& node, const std::string& connection, const protocol::Heartbeat& m) {
+  node.rendering = m.rendering;
+  node.loading = m.loading;
+  if (m.loading) node.last_loading = Clock::now();
   if (m.head_session != session_id_) {
-    // A daemon of an earlier head, or our welcome is still on its way.
+    // Our welcome is still on its way (or was lost): the same again.
     node.last_seen = Clock::now();
+    reply(connection, protocol::Ack{node.id, session_id_, true});
     if (Clock::now() - node.last_welcome >= milliseconds(wall_.timeouts.heartbeat_ms)) welcome(node);
     return;
   }
@@ -229,11 +300,15 @@ void WallSession::on_heartbeat(NodeState& node, const protocol::Heartbeat& m) {
   }
   node.last_seen = Clock::now();
   node.heartbeat_frame = m.last_frame_id;
+  node.heard_seq = m.heard_seq;
+  reply(connection, protocol::Ack{node.id, session_id_, true});
   if (!node.live) {
     node.live = true;
+    const bool again = node.joined;
     node.joined = true;
-    if (node.times_lost > 0) ++node.rejoined;
-    log(node.id, node.times_lost > 0 ? "rejoined" : "joined");
+    if (again) ++node.rejoined;
+    log(node.id, again ? "rejoined"
+                       : "joined" + (node.hellos > 1 ? " (after " + std::to_string(node.hellos) + " hellos)" : std::string()));
   }
   if (m.state_seq < state_->state_seq) publish(node.id, *state_);  // it missed a state
 }
@@ -379,12 +454,17 @@ void WallSession::handle(const std::string& connection, const protocol::Message&
             if (worth_logging(unattributed_.rejected())) log(m.node, "not a node of this wall; ignored");
             return;
           }
-          // A hello claims the node's name for its connection, and so does a
-          // heartbeat naming another head's session (a daemon that outlived
-          // its head). A heartbeat naming this session proves nothing about
-          // who sends it: anyone may read the session off the events socket.
-          bool claims = std::is_same_v<T, protocol::Hello>;
-          if constexpr (std::is_same_v<T, protocol::Heartbeat>) claims = m.head_session != session_id_;
+          node->heard = true;
+          // Only a hello claims a name (a heartbeat proves nothing about who
+          // sends it: anyone may read the session off the events socket). A
+          // daemon of an earlier head heartbeating on a connection we do not
+          // know is asked for a hello by an ack that does not hold the name.
+          if constexpr (std::is_same_v<T, protocol::Heartbeat>) {
+            if (node->connection != connection && node->connection.empty()) {
+              ack_stranger(connection, *node);
+              return;
+            }
+          }
           // Answers to another head's frames (a daemon's backlog reaching a
           // new head first) are stale, whoever sends them.
           if constexpr (requires { m.frame_id; }) {
@@ -394,14 +474,16 @@ void WallSession::handle(const std::string& connection, const protocol::Message&
               return;
             }
           }
-          if (!accept_connection(*node, connection, claims, T::kType)) return;
+          const protocol::Hello* hello = nullptr;
+          if constexpr (std::is_same_v<T, protocol::Hello>) hello = &m;
+          if (!accept_connection(*node, connection, hello, T::kType)) {
+            if constexpr (std::is_same_v<T, protocol::Heartbeat>) ack_stranger(connection, *node);
+            return;
+          }
           if constexpr (std::is_same_v<T, protocol::Hello>) {
-            node->last_seen = Clock::now();
-            node->device = m.device;
-            log(node->id, "hello from " + m.device);
-            welcome(*node);
+            on_hello(*node, connection, m);
           } else if constexpr (std::is_same_v<T, protocol::Heartbeat>) {
-            on_heartbeat(*node, m);
+            on_heartbeat(*node, connection, m);
           } else if constexpr (std::is_same_v<T, protocol::FrameDone>) {
             on_frame_done(*node, m);
           } else if constexpr (std::is_same_v<T, protocol::FrameFailed>) {
@@ -469,6 +551,8 @@ void WallSession::poll(milliseconds timeout) {
       receive_one(parts);
     }
   }
+  // Every loop that reads (frames, waits, pumps) also notices silence.
+  check_liveness();
   if (Clock::now() - last_state_broadcast_ >= kStateRebroadcast && state_->state_seq > 0) {
     publish(std::string(protocol::kTopicAll), *state_);
     last_state_broadcast_ = Clock::now();
@@ -489,8 +573,9 @@ bool WallSession::speaks_for_itself(const zmq::message_t& msg, const protocol::M
   return false;
 }
 
-void WallSession::check_liveness(milliseconds silence_limit) {
+void WallSession::check_liveness() {
   const auto now = Clock::now();
+  const milliseconds silence_limit(wall_.timeouts.node_lost_ms);
   for (auto& n : nodes_) {
     if (n.live && now - n.last_seen > silence_limit) {
       n.live = false;
@@ -503,10 +588,13 @@ void WallSession::check_liveness(milliseconds silence_limit) {
 void WallSession::check_frame_timeouts() {
   if (!pending_) return;
   const auto now = Clock::now();
-  if (now - pending_->published < milliseconds(wall_.timeouts.frame_ms)) return;
+  const milliseconds limit(wall_.timeouts.frame_ms);
+  if (now - pending_->published < limit) return;
   AskedFrame& f = asked_.at(pending_->outcome.frame_id);
   for (auto& n : nodes_) {
     if (!n.live || f.asked.count(n.id) == 0 || f.done.count(n.id) != 0 || f.failed.count(n.id) != 0) continue;
+    // Time it said it was loading the volume does not count against it.
+    if (now - std::max(pending_->published, n.last_loading) < limit) continue;
     fail_node_frame(n, pending_->outcome.frame_id,
                     "no answer within timeouts.frame_ms (" + std::to_string(wall_.timeouts.frame_ms) +
                         " ms) though the node is alive");
@@ -538,9 +626,6 @@ std::uint64_t WallSession::request_frame(protocol::ImageRequest want_image, std:
   assert(!pending_);
   PendingFrame p;
   p.outcome.frame_id = next_frame_++;
-  p.silence_limit = state_loads_volume_ ? std::max(kVolumeLoadLimit, milliseconds(wall_.timeouts.node_lost_ms))
-                                        : milliseconds(wall_.timeouts.node_lost_ms);
-  state_loads_volume_ = false;
   frame_ms_.clear();
   // A fresh silence window starts with the request: the nodes were busy
   // with its predecessors until now.
@@ -564,6 +649,7 @@ std::uint64_t WallSession::request_frame(protocol::ImageRequest want_image, std:
   }
   publish(std::string(protocol::kTopicAll), protocol::Frame{session_id_, p.outcome.frame_id, state_->state_seq,
                                                            want_image, asked.preview_width, refine});
+  p.published_seq = topic_seq_[std::string(protocol::kTopicAll)];
   asked_.emplace(p.outcome.frame_id, std::move(asked));
   pending_ = std::move(p);
   return pending_->outcome.frame_id;
@@ -576,7 +662,7 @@ std::optional<FrameOutcome> WallSession::poll_frame(milliseconds timeout) {
   while (true) {
     poll(milliseconds(std::clamp<long>(std::chrono::duration_cast<milliseconds>(deadline - Clock::now()).count(), 0, 5)));
     resend_frame_if_missed();
-    check_liveness(pending_->silence_limit);
+    check_liveness();
     check_frame_timeouts();
     const AskedFrame& f = asked_.at(id);
     bool all_answered = true;
@@ -631,9 +717,11 @@ FrameOutcome WallSession::run_frame(protocol::ImageRequest want_image, std::uint
 }
 
 void WallSession::resend_frame_if_missed() {
-  // A node whose heartbeats, two periods after the request, still show an
-  // older frame and the right state never got the request (PUB/SUB drops
-  // nothing in order, but a reconnecting SUB misses what was sent meanwhile).
+  // Two cases, each judged by the node's heartbeats two periods after the
+  // request: neither rendering the frame nor done with it (the request never
+  // reached it: a reconnecting SUB misses what was sent meanwhile), or done
+  // with it while its answer never came (lost on a connection that went bad;
+  // the daemon sends the same answer again).
   const milliseconds period(wall_.timeouts.heartbeat_ms);
   const auto now = Clock::now();
   const auto published = pending_->published;
@@ -642,11 +730,19 @@ void WallSession::resend_frame_if_missed() {
   const AskedFrame& f = asked_.at(frame_id);
   for (auto& n : nodes_) {
     if (!n.live || f.asked.count(n.id) == 0 || f.done.count(n.id) != 0 || f.failed.count(n.id) != 0 ||
-        n.heartbeat_frame >= frame_id) {
+        n.rendering == frame_id || n.loading) {
       continue;
     }
-    if (now - n.last_resend < period || n.last_seen < published + period) continue;
-    if (n.last_resend < published) log(n.id, "re-sending " + frame_text(frame_id));
+    if (now - n.last_resend < 2 * period || n.last_seen < published + period) continue;
+    // Not done and not yet past the request in its queue: busy with what came
+    // before it (a reference, a command), so the request is not lost.
+    if (n.heartbeat_frame < frame_id && n.heard_seq < pending_->published_seq) continue;
+    const std::string why =
+        n.heartbeat_frame >= frame_id
+            ? "its heartbeat says it is done, but its answer never arrived"
+            : "its heartbeats " + std::to_string(static_cast<long>(ms_between(published, now))) +
+                  " ms after the request still report " + frame_text(n.heartbeat_frame) + " and no work";
+    if (n.last_resend < published) log(n.id, "re-sending " + frame_text(frame_id) + ": " + why);
     n.last_resend = now;
     publish(n.id, *f.state);
     publish(n.id, protocol::Frame{session_id_, frame_id, f.state->state_seq, f.want_image, f.preview_width, f.refine});

@@ -45,9 +45,22 @@ struct NodeState {
   std::chrono::steady_clock::time_point last_welcome{};  // rate limit for welcomes
   std::chrono::steady_clock::time_point last_resend{};   // rate limit for frame re-requests
   // ZeroMQ routing id of the connection that holds this node's name ("":
-  // none yet). Another connection may claim it only once this one is silent.
+  // none yet), and the token of the daemon whose hello claimed it: another
+  // connection takes the name over only with the same token.
   std::string connection;
+  std::string token;
+  // How the join went, for a node that does not join: heard at all (any
+  // message naming it), hellos taken from its connection, welcomes sent.
+  bool heard = false;
+  std::uint64_t hellos = 0;
+  std::uint64_t welcomes = 0;
+  std::uint64_t reconnects = 0;  // the same daemon on a new connection
+  // What its latest heartbeat said it is busy with.
+  std::uint64_t rendering = 0;
+  std::optional<protocol::Loading> loading;
+  std::chrono::steady_clock::time_point last_loading{};  // last heartbeat that said it loads
   std::uint64_t heartbeat_frame = 0;  // last_frame_id of its latest heartbeat
+  std::uint64_t heard_seq = 0;        // heard_seq of its latest heartbeat
   std::uint64_t last_frame_asked = 0;
   std::uint64_t last_frame_done = 0;
   std::uint64_t frames_failed = 0;
@@ -89,7 +102,12 @@ class WallSession {
   ~WallSession();
 
   // Publishes a new state (state_seq + 1, this session's id) to every node.
-  void set_state(protocol::State state);
+  // A state the daemons would refuse (check_state) is not published: the
+  // error names the field, and the session keeps its state.
+  Status set_state(protocol::State state);
+  // Whether the daemons take `state`: the same parse they apply (sizes,
+  // the transfer function, a finite orthonormal camera, ranges).
+  static Status check_state(const protocol::State& state);
   const protocol::State& state() const { return *state_; }
 
   // Waits until every configured node is live, or `timeout`; false on timeout
@@ -100,9 +118,10 @@ class WallSession {
   // frame N (only when no frame is pending); poll_frame receives for up to
   // `timeout` and returns the outcome once every live node reported frame N
   // done or failed. A node silent for timeouts.node_lost_ms is declared lost
-  // and no longer waited for (after a state change that loads a volume the
-  // limit is 120 s: loading is slow); a node that answers neither way within
-  // timeouts.frame_ms has failed the frame.
+  // and no longer waited for (a daemon heartbeats while it loads or renders,
+  // so only a dead or cut-off one falls silent); a node that answers neither
+  // way within timeouts.frame_ms, not counting time it reports loading, has
+  // failed the frame.
   // `refine`: a refinement pass at rest (protocol::RefinePass): the nodes
   // render the state's reference_params on one pixel lattice into the tile
   // they showed last; its records are checked against those params and carry
@@ -130,6 +149,10 @@ class WallSession {
                                                                     std::chrono::milliseconds timeout);
 
   const std::vector<NodeState>& nodes() const { return nodes_; }
+  // For each node not live now, why in words: never heard on any channel,
+  // or heard but never answering a welcome (the head's events do not reach
+  // it), or lost. Empty when every node is live.
+  std::vector<std::string> join_problems() const;
   // CURVE connections the ZAP handler refused (unknown keys); 0 without CURVE.
   std::uint64_t refused_connections() const { return zap_ ? zap_->refused() : 0; }
   // Rejected messages that named no node of this wall.
@@ -165,17 +188,27 @@ class WallSession {
 
   WallSession(const WallConfig& wall, SessionSinks sinks);
   void publish(const std::string& topic, protocol::AnyMessage body);
+  // Answers one connection on the records socket (ROUTER to its DEALER).
+  void reply(const std::string& connection, protocol::AnyMessage body);
+  // An ack for a connection that does not hold `node`'s name, at most one
+  // a heartbeat period per connection (it asks the daemon for a hello).
+  void ack_stranger(const std::string& connection, const NodeState& node);
   // Receives and handles what arrives within `timeout`; returns after the first batch.
   void poll(std::chrono::milliseconds timeout);
   void receive_one(std::vector<zmq::message_t>& parts);
   void handle(const std::string& connection, const protocol::Message& message);
   // Whether `connection` may speak for `node` (claiming the name when the
   // message is a hello or heartbeat and no live connection holds it).
-  bool accept_connection(NodeState& node, const std::string& connection, bool may_claim, std::string_view type);
+  // Whether `connection` may speak for `node`: it holds the name, or its
+  // hello claims a name no connection holds yet, or carries the token of
+  // the daemon that holds it (the same daemon on a new connection).
+  bool accept_connection(NodeState& node, const std::string& connection, const protocol::Hello* hello,
+                         std::string_view type);
+  void on_hello(NodeState& node, const std::string& connection, const protocol::Hello& m);
   // The frame a frame_done, frame_failed, record or tile image refers to,
   // when this session asked it of `node`; otherwise counts the refusal.
   AskedFrame* asked_of(NodeState& node, std::uint64_t frame_id, std::string_view type);
-  void on_heartbeat(NodeState& node, const protocol::Heartbeat& m);
+  void on_heartbeat(NodeState& node, const std::string& connection, const protocol::Heartbeat& m);
   void on_frame_done(NodeState& node, const protocol::FrameDone& m);
   void on_frame_failed(NodeState& node, const protocol::FrameFailed& m);
   void on_record(NodeState& node, const protocol::Record& m);
@@ -183,7 +216,7 @@ class WallSession {
   void fail_node_frame(NodeState& node, std::uint64_t frame_id, const std::string& why);
   void refuse(NodeState* node, bool foreign, const std::string& why);
   void welcome(NodeState& node);
-  void check_liveness(std::chrono::milliseconds silence_limit);
+  void check_liveness();
   void check_frame_timeouts();
   bool speaks_for_itself(const zmq::message_t& msg, const protocol::Message& parsed);
   void resend_frame_if_missed();
@@ -206,9 +239,9 @@ class WallSession {
   std::vector<NodeState> nodes_;
   protocol::NodeStatus unattributed_;  // rejected messages with no readable node
   std::shared_ptr<const protocol::State> state_;  // shared with the frames asked with it
-  bool state_loads_volume_ = false;  // the last state change may make nodes busy loading
-  std::string last_volume_;
   std::uint64_t next_frame_ = 1;
+  std::uint64_t reply_seq_ = 0;
+  std::map<std::string, std::chrono::steady_clock::time_point> stranger_acks_;  // connection -> last ack
   std::map<std::uint64_t, AskedFrame> asked_;  // frames of the last kFrameWindow still expecting answers
   std::map<std::string, double> frame_ms_;     // node -> frame_ms of the pending frame
   std::map<std::string, CostModel> cost_models_;  // node -> its cost model
@@ -217,8 +250,8 @@ class WallSession {
 
   struct PendingFrame {
     FrameOutcome outcome;
-    std::chrono::milliseconds silence_limit{0};
     std::chrono::steady_clock::time_point published{}, last_done{};
+    std::uint64_t published_seq = 0;  // the request's seq on topic "all"
   };
   std::optional<PendingFrame> pending_;
 };

@@ -44,7 +44,8 @@ std::vector<AnyMessage> samples() {
   state.transfer_function = *preset_transfer_function("ml");
   state.volume = "ml:64";
   state.reference_params = reference_params(state.params);
-  Hello hello{"left", 4242, "llvmpipe (LLVM 15.0.7, 256 bits)", kProtocolVersion, {"counters", "timestamps"}};
+  Hello hello{"left", 4242, "llvmpipe (LLVM 15.0.7, 256 bits)", kProtocolVersion, {"counters", "timestamps"},
+              "0123456789abcdef0123456789abcdef"};
   TileImage rgba{"right", "1234-abcd", 9, ImageKind::Preview, 2, 2, ImageEncoding::Rgba8Base64, {}};
   for (int i = 0; i < 16; ++i) rgba.data.push_back(static_cast<std::uint8_t>(i * 17));
   TileImage png{"left", "1234-abcd", 10, ImageKind::Full, 240, 410, ImageEncoding::PngBase64, fake_png()};
@@ -61,7 +62,11 @@ std::vector<AnyMessage> samples() {
           rgba,
           png,
           ErrorReport{"right", "device lost"},
-          Frame{"1234-abcd", 8, 17, ImageRequest::Preview, 128, RefinePass{5, 3}}};
+          Frame{"1234-abcd", 8, 17, ImageRequest::Preview, 128, RefinePass{5, 3}},
+          Heartbeat{"centre", "1234-abcd", 17, 6, 7, 42, Loading{0.25, 1500.0}},
+          Heartbeat{"centre", "", 0, 0, 0, 0, Loading{std::nullopt, 12.0}},
+          Ack{"left", "1234-abcd", true},
+          Ack{"right", "1234-abcd", false}};
 }
 
 ProtocolError error_of(std::string_view bytes, Channel channel = Channel::Any) {
@@ -90,7 +95,10 @@ TEST_CASE("Every message type survives encode and parse", "[common.protocol]") {
     CHECK(to_json(parsed->body) == to_json(body));
     CHECK(encode(*parsed) == bytes);
     // And on its own channel.
-    CHECK(parse_message(bytes, "test", sent_by_head(body) ? Channel::Events : Channel::Records).ok());
+    const Channel own = std::holds_alternative<Ack>(body) ? Channel::Replies
+                        : sent_by_head(body)              ? Channel::Events
+                                                          : Channel::Records;
+    CHECK(parse_message(bytes, "test", own).ok());
   }
 }
 
@@ -133,6 +141,12 @@ TEST_CASE("Message types travel one way, errors both ways", "[common.protocol]")
   CHECK(e.kind == ProtocolErrorKind::UnknownType);
   CHECK_THAT(e.message, Catch::Contains("'state' message") && Catch::Contains("records socket"));
   CHECK(error_of(encode({1, Heartbeat{"left", "", 1, 1}}), Channel::Events).kind == ProtocolErrorKind::UnknownType);
+  // Acks go from the head to one daemon on the records socket, nowhere else.
+  const Ack ack{"left", "s", true};
+  CHECK(error_of(encode({1, ack}), Channel::Records).kind == ProtocolErrorKind::UnknownType);
+  CHECK(error_of(encode({1, ack}), Channel::Events).kind == ProtocolErrorKind::UnknownType);
+  CHECK(error_of(encode({1, samples()[0]}), Channel::Replies).kind == ProtocolErrorKind::UnknownType);
+  CHECK(parse_message(encode({1, ack}), "test", Channel::Replies).ok());
 }
 
 TEST_CASE("Topics match exactly, not by prefix", "[common.protocol]") {
@@ -191,7 +205,7 @@ TEST_CASE("Body fields of every type are checked", "[common.protocol]") {
     AnyMessage body;
     const char* field;
     json value;
-    const char* expect;
+    std::string expect;
   };
   const auto all = samples();
   const Case cases[] = {
@@ -207,10 +221,19 @@ TEST_CASE("Body fields of every type are checked", "[common.protocol]") {
       {all[2], "command", "reboot", "'command' message: body.command: 'reboot' is not one of"},
       {all[4], "head_session", "", "body.head_session: must not be empty"},
       {all[5], "pid", 0, "'hello' message: body.pid: 0 is out of range"},
-      {all[5], "protocol", 3, "body.protocol: 3 differs from the envelope's \"v\" 2"},
+      {all[5], "protocol", kProtocolVersion + 1,
+       "body.protocol: " + std::to_string(kProtocolVersion + 1) + " differs from the envelope's \"v\" " +
+           std::to_string(kProtocolVersion)},
+      {all[5], "token", "0123", "'hello' message: body.token"},
+      {all[5], "token", "0123456789ABCDEF0123456789ABCDEF", "body.token: must be 32 lowercase hex digits"},
       {all[5], "capabilities", json{1}, "body.capabilities[0]"},
       {all[5], "node", "no such/node", "body.node: 'no such/node' is not a node id"},
       {all[6], "last_frame_id", -1, "'heartbeat' message: body.last_frame_id"},
+      {all[6], "rendering", -1, "'heartbeat' message: body.rendering"},
+      {all[14], "loading", json{{"progress", 1.5}, {"elapsed_ms", 1}}, "body.loading.progress"},
+      {all[14], "loading", json{{"progress", 0.5}}, "body.loading.elapsed_ms"},
+      {all[16], "holder", 1, "'ack' message: body.holder"},
+      {all[16], "head_session", "", "'ack' message: body.head_session"},
       {all[7], "frame_id", 43, "body.record.frame_id: 42 differs from body.frame_id 43"},
       {all[7], "record", json::array(), "body.record: must be an object"},
       {all[7], "record", json{{"node", "left"}}, "body.record"},
@@ -297,19 +320,22 @@ TEST_CASE("Oversized messages are rejected, on the events socket before parsing"
 }
 
 TEST_CASE("A different protocol version is a mismatch naming both versions", "[common.protocol]") {
-  json j = to_json(Message{1, Hello{"left", 99, "gpu", kProtocolVersion, {}}});
-  j["v"] = 3;
-  j["body"]["protocol"] = 3;
+  json j = to_json(Message{1, Hello{"left", 99, "gpu", kProtocolVersion, {}, new_token()}});
+  const int other = kProtocolVersion + 1;
+  j["v"] = other;
+  j["body"]["protocol"] = other;
   j["body"]["new_field"] = true;  // a newer version may add fields: still a mismatch, not malformed
   j["also_new"] = 1;
   const auto e = error_of(j.dump());
   CHECK(e.kind == ProtocolErrorKind::VersionMismatch);
-  CHECK(e.peer_version == 3);
+  CHECK(e.peer_version == other);
   CHECK(e.node == "left");
   CHECK(e.type == "hello");
-  CHECK_THAT(e.message, Catch::Contains("test: 'hello' message: protocol version 3 from node 'left'") &&
-                            Catch::Contains("speaks 2"));
-  CHECK(version_mismatch_text(3, "node 'left'", "head") == "protocol version 3 from node 'left', this head speaks 2");
+  const std::string mine = std::to_string(kProtocolVersion), theirs = std::to_string(other);
+  CHECK_THAT(e.message, Catch::Contains("test: 'hello' message: protocol version " + theirs + " from node 'left'") &&
+                            Catch::Contains("speaks " + mine));
+  CHECK(version_mismatch_text(other, "node 'left'", "head") ==
+        "protocol version " + theirs + " from node 'left', this head speaks " + mine);
 
   // A head of version 1 (no head_session yet) is told apart, not misread.
   json v1 = frame_json();

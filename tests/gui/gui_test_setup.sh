@@ -16,13 +16,10 @@ gui_test_setup() {
   work=$(mktemp -d "/tmp/voltune-$name.XXXXXX")
   gui_test_name=$name
   trap gui_test_cleanup EXIT
-  /usr/bin/python3 - "$src/configs/local-5x1.json" "$work/wall.json" <<'PY'
-import json, socket, sys
+  /usr/bin/python3 - "$src/configs/local-5x1.json" "$work/wall.json" $(python3 "$src/tests/support/free_ports.py" 2) <<'PY'
+import json, sys
 wall = json.load(open(sys.argv[1]))
-ports = []
-while len(ports) < 2:
-    s = socket.socket(); s.bind(("127.0.0.1", 0)); p = s.getsockname()[1]; s.close()
-    if p not in ports: ports.append(p)
+ports = [int(sys.argv[3]), int(sys.argv[4])]  # outside the local port range (tests/support/free_ports.py)
 wall["head"]["event_port"], wall["head"]["record_port"] = ports
 json.dump(wall, open(sys.argv[2], "w"), indent=1)
 PY

@@ -19,6 +19,7 @@
 #include "head/gui/wall_link.hpp"
 #include "common/transfer_function.hpp"
 #include "head/wall/session_script.hpp"
+#include "tests/support/ports.hpp"
 #include "tests/wall/fake_peers.hpp"
 
 using namespace voltune;
@@ -29,23 +30,9 @@ using Clock = std::chrono::steady_clock;
 
 namespace {
 
-std::uint16_t free_port() {
-  const int fd = socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in addr{};
-  addr.sin_family = AF_INET;
-  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  addr.sin_port = 0;
-  bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof(addr));
-  socklen_t len = sizeof(addr);
-  getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len);
-  close(fd);
-  return ntohs(addr.sin_port);
-}
-
 WallConfig one_node_wall() {
-  const std::uint16_t events = free_port();
-  std::uint16_t records = free_port();
-  while (records == events) records = free_port();
+  const auto ports = voltune::test::free_ports(2);
+  const std::uint16_t events = ports[0], records = ports[1];
   nlohmann::json j = {{"name", "link-test"},
                       {"wall", {{"width", 100}, {"height", 50}}},
                       {"head", {{"host", "127.0.0.1"}, {"event_port", events}, {"record_port", records}}},
@@ -91,7 +78,7 @@ TEST_CASE("Input during a frame is coalesced into one state for the next frame, 
   std::optional<protocol::Welcome> welcome;
   const auto t0 = Clock::now();
   while (!welcome && Clock::now() - t0 < std::chrono::seconds(10)) {
-    node.send(protocol::Hello{"n0", 4242, "fake device", protocol::kProtocolVersion, {}});
+    node.send(protocol::Hello{"n0", 4242, "fake device", protocol::kProtocolVersion, {}, protocol::new_token()});
     pump_until(link, node, seen, [&] { return !of_type<protocol::Welcome>(seen).empty(); },
                std::chrono::milliseconds(100));
     if (auto w = of_type<protocol::Welcome>(seen); !w.empty()) welcome = w.front();

@@ -15,7 +15,8 @@ trap 'rm -rf "$work"' EXIT
 fail() { echo "FAIL: $*" >&2; exit 1; }
 
 # local-2x1 on ports of its own, so this test runs beside the other wall tests.
-sed 's/5570/5598/; s/5571/5599/; s/"local-2x1"/"sweep-e2e-2x1"/' "$src/configs/local-2x1.json" > "$work/wall.json"
+read -r ev rec < <(python3 "$src/tests/support/free_ports.py" 2)
+sed "s/5570/$ev/; s/5571/$rec/; s/\"local-2x1\"/\"sweep-e2e-2x1\"/" "$src/configs/local-2x1.json" > "$work/wall.json"
 cat > "$work/views.json" <<'EOF'
 {"volume": "jet:64x32x32", "transfer_function": "jet",
  "views": [{"name": "side", "camera": "orbit:0,5,0.5"}, {"name": "oblique", "camera": "orbit:60,30,0.5"}],

@@ -20,7 +20,8 @@ fail() { echo "FAIL: $*" >&2; exit 1; }
 export MESA_SHADER_CACHE_DIR="$work/cache"
 
 # local-2x1 on ports of its own, so this test runs beside the other wall tests.
-sed 's/5570/5586/; s/5571/5587/; s/"local-2x1"/"no-recompile-2x1"/' "$src/configs/local-2x1.json" >"$work/wall.json"
+read -r ev rec < <(python3 "$src/tests/support/free_ports.py" 2)
+sed "s/5570/$ev/; s/5571/$rec/; s/\"local-2x1\"/\"no-recompile-2x1\"/" "$src/configs/local-2x1.json" >"$work/wall.json"
 session() {  # name, steps (JSON)
   cat >"$work/$1.json" <<JSON
 {"volume": "jet:64x32x32", "transfer_function": "jet", "camera": "orbit:30,20",

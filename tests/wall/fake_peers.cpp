@@ -43,7 +43,7 @@ std::optional<std::string> FakeNode::join(WallSession& session, const std::strin
                                           std::chrono::milliseconds timeout) {
   const auto deadline = Clock::now() + timeout;
   while (Clock::now() < deadline) {
-    send(protocol::Hello{id, 4242, "fake device", protocol::kProtocolVersion, {}});
+    send(protocol::Hello{id, 4242, "fake device", protocol::kProtocolVersion, {}, protocol::new_token()});
     session.pump(std::chrono::milliseconds(50));
     for (const auto& w : of_type<protocol::Welcome>(receive())) {
       if (w.node != id) continue;

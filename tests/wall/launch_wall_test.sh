@@ -16,6 +16,10 @@
 #   g) node ids and hosts with shell metacharacters: refused (exit 2), nothing run
 #   h) the ssh path (a stand-in ssh that runs the command with sh) with quotes,
 #      spaces and $ in the wall's and run folder's paths
+#   i) two network namespaces with one wall file: neither launch adopts,
+#      reports or stops the other's daemons, even pointed at the same folder
+# Every daemon is started with --exit-with this script's pid: none outlives
+# it, even when ctest kills it on a timeout.
 # Usage: launch_wall_test.sh BUILD_DIR SOURCE_DIR
 set -uo pipefail
 build=$(realpath "$1")
@@ -30,6 +34,8 @@ export VOLTUNE_WALL_RUN_DIR="$tmp/run"
 export VOLTUNE_WALL_START_TIMEOUT=60  # a loaded machine: wait for "tile ..." this long
 wall="$tmp/wall.json"
 t0=$SECONDS
+# Daemons end with this script even when ctest kills it (no trap runs then).
+bound=(--exit-with $$)
 cd "$tmp"  # a stray file lands here, where the checks look
 
 # Every process whose command line names this test's folder (daemons, heads),
@@ -42,11 +48,13 @@ ours() {
   done
   return 0
 }
-helpers=()
+helpers=() made_ns=()
 cleanup() {
   local p
   for p in ${helpers[@]+"${helpers[@]}"}; do kill -KILL "$p" 2>/dev/null; done
   for p in $(ours); do kill -KILL "$p" 2>/dev/null; done
+  for p in ${made_ns[@]+"${made_ns[@]}"}; do ip netns del "$p" 2>/dev/null; done
+  [ -n "${ns_wall_name:-}" ] && rm -rf "$src/out/wall-logs/$ns_wall_name"@*
   rm -rf "$tmp"
 }
 trap cleanup EXIT
@@ -60,6 +68,7 @@ alive() {  # PID: exists and is not a zombie
   local s; s=$(sed -n 's/^State:[[:space:]]*\([A-Z]\).*/\1/p' "/proc/$1/status" 2>/dev/null)
   [ -n "$s" ] && [ "$s" != Z ] && [ "$s" != X ]
 }
+starttime() { local s; s=$(cat "/proc/$1/stat" 2>/dev/null) || return 0; s=${s##*) }; cut -d' ' -f20 <<<"$s"; }
 # pids of live voltune-display daemons of wall file $1
 daemons_of() {
   local p c
@@ -112,18 +121,15 @@ EOF
   [ -z "$msg" ] || { fail "$msg"; return 1; }
 }
 pidfile_ok() {  # ID: its pid file names a live daemon of $wall for that node
-  local pid; pid=$(cat "$VOLTUNE_WALL_RUN_DIR/$1.pid" 2>/dev/null) || { fail "no pid file for $1"; return 1; }
+  local pid start; read -r pid start _ 2>/dev/null <"$VOLTUNE_WALL_RUN_DIR/$1.pid" || { fail "no pid file for $1"; return 1; }
+  [ "$start" = "$(starttime "$pid")" ] || { fail "$1.pid holds start time '$start', pid $pid started at $(starttime "$pid")"; return 1; }
   local c; c=$(tr '\0' ' ' 2>/dev/null <"/proc/$pid/cmdline")
   [[ $c == *voltune-display\ serve\ --wall\ "$wall"\ --node\ "$1"* ]] && alive "$pid" ||
     { fail "$1.pid holds $pid, which is not its daemon (cmdline: '$c')"; return 1; }
 }
 
 # The wall: local-2x1's geometry on two free loopback ports.
-read -r p1 p2 < <(python3 -c '
-import socket
-ss = [socket.socket() for _ in range(2)]
-for s in ss: s.bind(("127.0.0.1", 0))
-print(*[s.getsockname()[1] for s in ss])')
+read -r p1 p2 < <(python3 "$src/tests/support/free_ports.py" 2)
 sed "s/5570/$p1/; s/5571/$p2/; s/\"local-2x1\"/\"launch-wall-test\"/" "$src/configs/local-2x1.json" >"$wall"
 grep -q "\"event_port\": $p1, \"record_port\": $p2" "$wall" || { echo "FAIL: could not make the wall file"; exit 1; }
 cat >"$tmp/A.json" <<'EOF'
@@ -152,7 +158,7 @@ echo "wall $wall (ports $p1/$p2), run folder $VOLTUNE_WALL_RUN_DIR"
 
 case_start a "start captured with \$(...), double start, status"
 t=$SECONDS
-( captured=$("$launch" "$wall" start 2>&1); echo $? >"$tmp/a.rc"; printf '%s\n' "$captured" >"$tmp/a.out" ) &
+( captured=$("$launch" "$wall" start -- "${bound[@]}" 2>&1); echo $? >"$tmp/a.rc"; printf '%s\n' "$captured" >"$tmp/a.out" ) &
 capturer=$!
 for ((i = 0; i < 900; i++)); do kill -0 $capturer 2>/dev/null || break; sleep 0.1; done
 if kill -0 $capturer 2>/dev/null; then
@@ -169,7 +175,7 @@ fi
 pidfile_ok left; pidfile_ok right
 first=$(daemons_of "$wall" | sort | tr '\n' ' ')
 [ "$(wc -w <<<"$first")" = 2 ] || fail "expected 2 daemons, found: $first"
-lw 90 "$wall" start
+lw 90 "$wall" start -- "${bound[@]}"
 [ $rc = 0 ] || fail "double start exited $rc"
 [ "$(grep -c 'already running' <<<"$out")" = 2 ] || fail "double start should say 'already running' for both"
 [ "$(daemons_of "$wall" | sort | tr '\n' ' ')" = "$first" ] || fail "double start changed the daemons: $first -> $(daemons_of "$wall" | tr '\n' ' ')"
@@ -233,7 +239,12 @@ sleep 300 &
 sleeper=$!
 helpers+=("$sleeper")
 true & dead=$!; wait $dead
-stale() { mkdir -p "$VOLTUNE_WALL_RUN_DIR"; echo "$sleeper" >"$VOLTUNE_WALL_RUN_DIR/left.pid"; echo "$dead" >"$VOLTUNE_WALL_RUN_DIR/right.pid"; }
+netns=$(readlink /proc/self/ns/net)
+stale() {
+  mkdir -p "$VOLTUNE_WALL_RUN_DIR"
+  echo "$sleeper $(starttime "$sleeper") $(id -u) $netns" >"$VOLTUNE_WALL_RUN_DIR/left.pid"
+  echo "$dead 12345 $(id -u) $netns" >"$VOLTUNE_WALL_RUN_DIR/right.pid"
+}
 stale
 lw 30 "$wall" status
 [ $rc = 1 ] || fail "status with stale pid files should exit 1, not $rc"
@@ -247,11 +258,20 @@ lw 30 "$wall" stop
 [ $rc = 0 ] || fail "stop with only stale pid files exited $rc"
 alive "$sleeper" || fail "stop killed the unrelated process"
 stale
-lw 90 "$wall" start
+lw 90 "$wall" start -- "${bound[@]}"
 [ $rc = 0 ] || fail "start over stale pid files exited $rc"
 [ "$(grep -c ': up (pid ' <<<"$out")" = 2 ] || fail "start over stale pid files should bring both up"
 pidfile_ok left; pidfile_ok right
 alive "$sleeper" || fail "start killed the unrelated process"
+# The pid file of a live daemon of the node, but with another start time
+# (a reused pid): stale, removed, the process is not signalled.
+cp "$VOLTUNE_WALL_RUN_DIR/left.pid" "$tmp/left.pid.saved"
+read -r lpid _ <"$tmp/left.pid.saved"
+echo "$lpid 1 $(id -u) $netns" >"$VOLTUNE_WALL_RUN_DIR/left.pid"
+lw 30 "$wall" status
+grep -q "^left on 127.0.0.1: stale pid file .*a daemon started later" <<<"$out" || fail "a pid file with another start time was not called stale"
+alive "$lpid" || fail "status signalled the process of a stale pid file"
+cp "$tmp/left.pid.saved" "$VOLTUNE_WALL_RUN_DIR/left.pid"
 current=b
 echo "    b: B on these fresh daemons; its wall.png must equal D2's (B after A)"
 if head_run "$tmp/B.json" "$tmp/fresh-B" && check_records "$tmp/fresh-B" "$tmp/B.json" 3 &&
@@ -274,7 +294,7 @@ alive "$sleeper" || fail "stop killed the unrelated process"
 kill "$sleeper" 2>/dev/null
 
 case_start f "a daemon failing at start (-- --device no-such-device)"
-lw 90 "$wall" start -- --device no-such-device
+lw 90 "$wall" start -- "${bound[@]}" --device no-such-device
 [ $rc != 0 ] || fail "start should exit non-zero when the daemons die at start"
 [ "$(grep -c 'exited at start; last lines of' <<<"$out")" = 2 ] || fail "start should report both daemons exited"
 grep -q "no Vulkan device matches 'no-such-device'" <<<"$out" || fail "start did not print the log's last lines"
@@ -328,7 +348,7 @@ chmod +x "$odd/bin/ssh"
 export SSH_LOG="$tmp/ssh.log"
 remote() { PATH="$odd/bin:$PATH" VOLTUNE_WALL_RUN_DIR="$odd/run \$x" lw "$@"; }
 # Its head.host is no loopback address and it has no CURVE keys: --insecure.
-remote 90 "$odd/wall.json" start -- --insecure --reference-cache "$odd/cache 'c'"
+remote 90 "$odd/wall.json" start -- "${bound[@]}" --insecure --reference-cache "$odd/cache 'c'"
 [ $rc = 0 ] || fail "start over ssh exited $rc"
 [ "$(grep -c ': up (pid ' <<<"$out")" = 2 ] || fail "start over ssh should bring both up"
 [ "$(daemons_of "$odd/wall.json" | wc -l)" = 2 ] || fail "expected 2 daemons of $odd/wall.json"
@@ -345,6 +365,60 @@ grep -q -- '-- display-x' "$SSH_LOG" || fail "ssh was not used"
 for d in "$tmp/g" "$tmp" "$odd" "$src" /tmp "$HOME"; do
   [ -e "$d/PWNED" ] && fail "$d/PWNED was created"
 done
+
+case_start i "two network namespaces, one wall file: each launch sees and stops only its own daemons"
+if [ "$(id -u)" != 0 ] || ! command -v ip >/dev/null; then
+  echo "    skipped: needs root and iproute2 for network namespaces"
+else
+  for ns in vtlw$$-a vtlw$$-b; do
+    ip netns add "$ns" && made_ns+=("$ns") && ip -n "$ns" link set lo up || fail "cannot make namespace $ns"
+  done
+  ns_wall_name=lw-ns-$$
+  nswall="$tmp/$ns_wall_name.json"
+  cp "$wall" "$nswall"
+  ina() { ip netns exec "vtlw$$-a" "$@"; }
+  inb() { ip netns exec "vtlw$$-b" "$@"; }
+  shared="$tmp/shared-run"
+  # A: its daemons in a folder that B is then also pointed at.
+  VOLTUNE_WALL_RUN_DIR=$shared ina timeout 90 "$launch" "$nswall" start -- "${bound[@]}" >"$tmp/i.out" 2>&1
+  r=$?; sed 's/^/    | A /' "$tmp/i.out"
+  [ $r = 0 ] || fail "start in namespace A exited $r"
+  a_pids=$(daemons_of "$nswall" | sort | tr '\n' ' ')
+  [ "$(wc -w <<<"$a_pids")" = 2 ] || fail "expected A's 2 daemons, found: $a_pids"
+  # B, the same folder: not its daemons; never adopted, never stopped.
+  VOLTUNE_WALL_RUN_DIR=$shared inb timeout 30 "$launch" "$nswall" status >"$tmp/i.out" 2>&1
+  r=$?; sed 's/^/    | B /' "$tmp/i.out"
+  [ $r = 1 ] || fail "status in B over A's run folder exited $r, expected 1"
+  [ "$(grep -c 'not running here (.*not ours' "$tmp/i.out")" = 2 ] || fail "status in B did not call A's daemons not ours"
+  VOLTUNE_WALL_RUN_DIR=$shared inb timeout 90 "$launch" "$nswall" start -- "${bound[@]}" >"$tmp/i.out" 2>&1
+  r=$?; sed 's/^/    | B /' "$tmp/i.out"
+  [ $r != 0 ] || fail "start in B over A's run folder exited 0"
+  grep -q 'already running' "$tmp/i.out" && fail "start in B adopted A's daemons"
+  [ "$(grep -c 'not started: the run folder .* in use by a daemon not ours' "$tmp/i.out")" = 2 ] || fail "start in B did not refuse A's folder"
+  VOLTUNE_WALL_RUN_DIR=$shared inb timeout 30 "$launch" "$nswall" stop >"$tmp/i.out" 2>&1
+  r=$?; sed 's/^/    | B /' "$tmp/i.out"
+  [ $r = 0 ] || fail "stop in B over A's run folder exited $r"
+  for p in $a_pids; do alive "$p" || fail "stop in B ended A's daemon $p"; done
+  # B, its default folder (its own, for its namespace): its own daemons,
+  # a session on them, then a stop that leaves A's running.
+  (unset VOLTUNE_WALL_RUN_DIR; inb timeout 90 "$launch" "$nswall" start -- "${bound[@]}") >"$tmp/i.out" 2>&1
+  r=$?; sed 's/^/    | B /' "$tmp/i.out"
+  [ $r = 0 ] || fail "start in B in its own run folder exited $r"
+  grep -q "log $src/out/wall-logs/$ns_wall_name@net[0-9]*/left.log" "$tmp/i.out" ||
+    fail "B's default run folder is not out/wall-logs/$ns_wall_name@netINODE"
+  all=$(daemons_of "$nswall" | sort | tr '\n' ' ')
+  [ "$(wc -w <<<"$all")" = 4 ] || fail "expected 4 daemons (2 per namespace), found: $all"
+  inb timeout 120 "$head_bin" run --wall "$nswall" --script "$tmp/A.json" --out "$tmp/DI" --join-timeout 60 >"$tmp/DI.log" 2>&1 ||
+    { fail "a session in B exited $?"; tail -n 20 "$tmp/DI.log"; }
+  [ -s "$tmp/DI/metrics.jsonl" ] && check_records "$tmp/DI" "$tmp/A.json" 3
+  (unset VOLTUNE_WALL_RUN_DIR; inb timeout 40 "$launch" "$nswall" stop) >"$tmp/i.out" 2>&1
+  r=$?; sed 's/^/    | B /' "$tmp/i.out"
+  [ $r = 0 ] && [ "$(grep -c ': stopped (pid ' "$tmp/i.out")" = 2 ] || fail "stop in B did not stop B's two daemons (exit $r)"
+  [ "$(daemons_of "$nswall" | sort | tr '\n' ' ')" = "$a_pids" ] || fail "after B's stop, expected only A's daemons ($a_pids): $(daemons_of "$nswall" | tr '\n' ' ')"
+  VOLTUNE_WALL_RUN_DIR=$shared ina timeout 40 "$launch" "$nswall" stop >"$tmp/i.out" 2>&1
+  r=$?; sed 's/^/    | A /' "$tmp/i.out"
+  [ $r = 0 ] && [ -z "$(daemons_of "$nswall")" ] || fail "stop in A left: $(daemons_of "$nswall")"
+fi
 
 echo
 left_over=$(ours)

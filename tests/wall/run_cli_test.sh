@@ -34,11 +34,7 @@ json() { python3 -c "import json,sys; d=json.load(open(sys.argv[1])); print($2)"
 lines() { if [ -f "$1" ]; then wc -l <"$1"; else echo 0; fi; }
 
 # A 2-node loopback wall on free ports, with a data folder beside it.
-read -r ev rec < <(python3 -c '
-import socket
-s = [socket.socket() for _ in range(2)]
-for x in s: x.bind(("127.0.0.1", 0))
-print(*[x.getsockname()[1] for x in s])')
+read -r ev rec < <(python3 "$(dirname "$(realpath "$0")")/../support/free_ports.py" 2)
 mkdir -p "$tmp/data" "$tmp/elsewhere"
 wall_file() {  # FILE HEAD_BIND NODE_BIND
   cat >"$1" <<EOF

@@ -38,13 +38,13 @@ TEST_CASE("Five daemons assemble the wall of a single render, a record per node 
   auto session = w.open_session();
   const std::string volume = "jet:96x48x48";
   protocol::State state = demo_state(volume, 25, 15, w.wall);
-  session->set_state(state);
+  REQUIRE(session->set_state(state).ok());
   REQUIRE(session->wait_for_nodes(kJoin));
   const int frames = 6;
   std::vector<double> overhead;
   for (int f = 1; f <= frames; ++f) {
     state.camera = orbit_camera(centred_box(load_volume(volume)->extent()), 25 + 5 * f, 15, 0.6);
-    session->set_state(state);
+    REQUIRE(session->set_state(state).ok());
     const auto want = f == frames ? protocol::ImageRequest::Full : protocol::ImageRequest::None;
     const FrameOutcome out = session->run_frame(want);
     CHECK(out.lost.empty());
@@ -94,7 +94,7 @@ TEST_CASE("A killed daemon is reported lost, the wall goes on, and it rejoins wh
   w.start_daemons();
   auto session = w.open_session();
   protocol::State state = demo_state("sphere:24", 20, 10, w.wall);
-  session->set_state(state);
+  REQUIRE(session->set_state(state).ok());
   REQUIRE(session->wait_for_nodes(kJoin));
   for (int f = 0; f < 3; ++f) REQUIRE(session->run_frame().done.size() == 3);
   // Its records follow frame_done: let them arrive, then crash it.
@@ -111,7 +111,7 @@ TEST_CASE("A killed daemon is reported lost, the wall goes on, and it rejoins wh
   CHECK(session->run_frame().done.size() == 2);  // no more waiting for it
   // Restart it: it joins with the current state and takes part again.
   state.params.sample_dist = 0.75;  // a state change while it was away
-  session->set_state(state);
+  REQUIRE(session->set_state(state).ok());
   REQUIRE(w.daemons->restart_node(1).ok());
   REQUIRE(session->wait_for_nodes(kJoin));
   CHECK(session->nodes()[1].rejoined == 1);
@@ -133,14 +133,14 @@ TEST_CASE("Daemons outlive their head and join the next one", "[wall]") {
   {
     auto session = w.open_session();
     first_session = session->session_id();
-    session->set_state(state);
+    REQUIRE(session->set_state(state).ok());
     REQUIRE(session->wait_for_nodes(kJoin));
     CHECK(session->run_frame().done.size() == 2);
   }  // the head goes away without a word
   w.records.clear();
   auto session = w.open_session();  // a new head on the same ports
   CHECK(session->session_id() != first_session);
-  session->set_state(state);
+  REQUIRE(session->set_state(state).ok());
   REQUIRE(session->wait_for_nodes(kJoin));
   for (int f = 1; f <= 2; ++f) CHECK(session->run_frame().done.size() == 2);
   REQUIRE(session->drain_records(2, milliseconds(10'000)).empty());
@@ -155,21 +155,29 @@ TEST_CASE("Malformed, oversized and foreign messages are rejected and counted, t
   w.start_daemons();
   auto session = w.open_session();
   protocol::State state = demo_state("sphere:24", 20, 10, w.wall);
-  session->set_state(state);
+  REQUIRE(session->set_state(state).ok());
   REQUIRE(session->wait_for_nodes(kJoin));
 
   zmq::context_t ctx;
   zmq::socket_t rogue(ctx, zmq::socket_type::dealer);
   rogue.set(zmq::sockopt::linger, 1000);
   rogue.connect(head_record_bind_endpoint(w.wall));
+  // "V": this side's protocol version, "W": another one.
+  const auto versioned = [](std::string text) {
+    for (const auto& [mark, v] : {std::pair{"\"v\": V", protocol::kProtocolVersion},
+                                  std::pair{"\"v\": W", protocol::kProtocolVersion + 1}}) {
+      if (const auto at = text.find(mark); at != std::string::npos) text.replace(at, 6, "\"v\": " + std::to_string(v));
+    }
+    return text;
+  };
   const std::vector<std::string> bad = {
       "not json at all",
-      R"({"v": 2, "type": "frame_done", "seq": 1, "body": {"node": "n0", "frame_id": )",  // truncated
-      R"({"v": 3, "type": "hello", "seq": 1, "body": {"node": "n1"}})",                    // another version
-      R"({"v": 2, "type": "teleport", "seq": 1, "body": {}})",                             // unknown type
-      R"({"v": 2, "type": "frame_done", "seq": 1, "body": {"node": "n0", "head_session": "s", "frame_id": -3, "state_seq": 1, "frame_ms": 1}})",
-      R"({"v": 2, "type": "heartbeat", "seq": 1, "body": {"node": "n0", "head_session": ")" +
-          std::string(100'000, 'x') + R"(", "state_seq": 0, "last_frame_id": 0}})",  // oversized
+      versioned(R"({"v": V, "type": "frame_done", "seq": 1, "body": {"node": "n0", "frame_id": )"),  // truncated
+      versioned(R"({"v": W, "type": "hello", "seq": 1, "body": {"node": "n1"}})"),               // another version
+      versioned(R"({"v": V, "type": "teleport", "seq": 1, "body": {}})"),                        // unknown type
+      versioned(R"({"v": V, "type": "frame_done", "seq": 1, "body": {"node": "n0", "head_session": "s", "frame_id": -3, "state_seq": 1, "frame_ms": 1}})"),
+      versioned(R"({"v": V, "type": "heartbeat", "seq": 1, "body": {"node": "n0", "head_session": ")" +
+                std::string(100'000, 'x') + R"(", "state_seq": 0, "last_frame_id": 0, "rendering": 0}})"),  // oversized
       std::string(1, '\0') + std::string(40, '\xff'),
   };
   for (const auto& m : bad) rogue.send(zmq::buffer(m), zmq::send_flags::none);
@@ -206,12 +214,12 @@ TEST_CASE("With CURVE keys, only the wall's nodes reach the head and only the he
     impostor.head.curve = CurveKeys{pub, w.dir + "/impostor.secret"};
     auto fake = WallSession::open(impostor, {});
     REQUIRE(fake.ok());
-    (*fake)->set_state(state);
+    REQUIRE((*fake)->set_state(state).ok());
     CHECK_FALSE((*fake)->wait_for_nodes(milliseconds(2500)));
     CHECK((*fake)->live_nodes() == 0);
   }
   auto session = w.open_session();
-  session->set_state(state);
+  REQUIRE(session->set_state(state).ok());
   REQUIRE(session->wait_for_nodes(kJoin));
 
   // Strangers: one without CURVE, one with a key the wall does not know.
@@ -241,7 +249,7 @@ TEST_CASE("A frame that takes longer than node_lost_ms does not cost the node it
   w.start_daemons();
   auto session = w.open_session();
   protocol::State state = demo_state("ml:48", 20, 10, w.wall);
-  session->set_state(state);
+  REQUIRE(session->set_state(state).ok());
   REQUIRE(session->wait_for_nodes(kJoin));
   CHECK(session->run_frame().done.size() == 2);
   state.params.sample_dist = 0.004;  // ~2 s a frame here, with no skipping at all
@@ -249,7 +257,7 @@ TEST_CASE("A frame that takes longer than node_lost_ms does not cost the node it
   state.params.ess = false;
   state.params.ess_grid = false;
   state.params.gradients = GradientSource::Central;
-  session->set_state(state);
+  REQUIRE(session->set_state(state).ok());
   const FrameOutcome slow = session->run_frame();
   INFO("slowest node " << slow.slowest_node_ms << " ms");
   CHECK(slow.slowest_node_ms > 800.0);

@@ -20,7 +20,7 @@ TEST_CASE("Records come back with predicted_ms filled after each node's first fr
   auto session = w.open_session();
   const std::string volume = "jet:96x48x48";
   protocol::State state = demo_state(volume, 25, 15, w.wall);
-  session->set_state(state);
+  REQUIRE(session->set_state(state).ok());
   REQUIRE(session->wait_for_nodes(milliseconds(60'000)));
   const int frames = 6;
   const Box box = centred_box(load_volume(volume)->extent());
@@ -28,7 +28,7 @@ TEST_CASE("Records come back with predicted_ms filled after each node's first fr
     state.camera = orbit_camera(box, 25 + 5 * f, 15, 0.6);
     if (f == 4) state.params.sample_dist = 1.0;  // a setting not rendered yet: scaled counts
     if (f == 5) state.params.image_factor = 2.0;
-    session->set_state(state);
+    REQUIRE(session->set_state(state).ok());
     const FrameOutcome out = session->run_frame();
     REQUIRE(out.done.size() == 2);
     // The record of this frame in before the next is asked: the model has it.

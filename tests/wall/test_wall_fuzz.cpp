@@ -97,7 +97,7 @@ std::string forged_record_message(std::mt19937_64& rng, const RecordsSideContext
   }
   protocol::AnyMessage body;
   switch (type) {
-    case 0: body = protocol::Hello{node, 4242, "forged device", protocol::kProtocolVersion, {"counters"}}; break;
+    case 0: body = protocol::Hello{node, 4242, "forged device", protocol::kProtocolVersion, {"counters"}, protocol::new_token()}; break;
     case 1: body = protocol::Heartbeat{node, session, c.state_seq, frame}; break;
     case 2: body = protocol::FrameDone{node, session, frame, c.state_seq, 1.0}; break;
     case 3: body = protocol::FrameFailed{node, session, frame, c.state_seq, "forged"}; break;
@@ -143,7 +143,7 @@ TEST_CASE("Fuzz: forged and extreme messages of every type never crash the head 
   w.daemons->kill_node(2);
   auto session = w.open_session();
   protocol::State state = demo_state("sphere:16", 20, 10, w.wall);
-  session->set_state(state);
+  REQUIRE(session->set_state(state).ok());
   FakeNode n2(w.wall, "n2");
   const auto sid = n2.join(*session, "n2", kJoin);
   REQUIRE(sid);
@@ -156,7 +156,7 @@ TEST_CASE("Fuzz: forged and extreme messages of every type never crash the head 
   std::uint64_t sent = 0;
   for (int f = 0; f < kFrames; ++f) {
     state.camera = orbit_camera(Box{}, 20.0 + 7 * f, 10.0, 1.0);
-    session->set_state(state);
+    REQUIRE(session->set_state(state).ok());
     const std::uint64_t id = session->request_frame();
     RecordsSideContext stranger{*sid, id, session->state().state_seq, session->state(), view2, ""};
     RecordsSideContext own = stranger;
@@ -284,7 +284,7 @@ TEST_CASE("Fuzz: a head impostor's garbage and extremes never crash a daemon, wh
   auto session = w.open_session();
   protocol::State real = demo_state("sphere:24", 40, 15, w.wall);
   real.params.sample_dist = 0.5;
-  session->set_state(real);
+  REQUIRE(session->set_state(real).ok());
   REQUIRE(session->wait_for_nodes(kJoin));
   for (int f = 0; f < 2; ++f) {
     const FrameOutcome out = session->run_frame();

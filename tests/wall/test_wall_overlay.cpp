@@ -75,7 +75,7 @@ TEST_CASE("The plot overlay lands where the head says on the nodes it picks and 
   w.start_daemons();
   auto session = w.open_session();
   protocol::State state = demo_state("jet:96x48x48", 25, 15, w.wall);
-  session->set_state(state);
+  REQUIRE(session->set_state(state).ok());
   REQUIRE(session->wait_for_nodes(kJoin));
   const auto frame = [&] {
     const FrameOutcome out = session->run_frame(protocol::ImageRequest::Full);

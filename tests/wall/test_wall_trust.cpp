@@ -56,7 +56,7 @@ ImageRGBA8 single_render(const WallConfig& wall, const protocol::State& state) {
 // Runs `frames` frames of `state` (the last one with full tiles) and waits
 // for their records.
 void run_scene(WallSession& session, const protocol::State& state, int frames) {
-  session.set_state(state);
+  REQUIRE(session.set_state(state).ok());
   REQUIRE(session.wait_for_nodes(kJoin));
   for (int f = 1; f <= frames; ++f) {
     const FrameOutcome out = session.run_frame(f == frames ? protocol::ImageRequest::Full : protocol::ImageRequest::None);
@@ -137,7 +137,7 @@ TEST_CASE("A head killed in the middle of a frame: the next head starts clean", 
   const protocol::State a = scene_a(w.wall), b = scene_b(w.wall);
   {
     auto killed = w.open_session();
-    killed->set_state(a);
+    REQUIRE(killed->set_state(a).ok());
     REQUIRE(killed->wait_for_nodes(kJoin));
     killed->request_frame();  // and gone before the answer, as with SIGKILL
   }
@@ -168,13 +168,13 @@ TEST_CASE("A node that cannot render fails the frame at once, naming why, and te
   w.start_daemons();
   auto session = w.open_session();
   protocol::State state = demo_state("sphere:24", 20, 10, w.wall);
-  session->set_state(state);
+  REQUIRE(session->set_state(state).ok());
   REQUIRE(session->wait_for_nodes(kJoin));
   REQUIRE(session->run_frame().done.size() == 2);
 
   const auto failures_for = [&](const std::string& volume) {
     state.volume = volume;
-    session->set_state(state);
+    REQUIRE(session->set_state(state).ok());
     const auto t0 = Clock::now();
     const FrameOutcome out = session->run_frame();
     CHECK(seconds_since(t0) < 10.0);  // no waiting for a timeout
@@ -197,10 +197,10 @@ TEST_CASE("A node that cannot render fails the frame at once, naming why, and te
 
   // Inside the data folder it loads; a procedural volume always does.
   state.volume = w.dir + "/data/cube.raw";
-  session->set_state(state);
+  REQUIRE(session->set_state(state).ok());
   CHECK(session->run_frame().done.size() == 2);
   state.volume = "sphere:24";
-  session->set_state(state);
+  REQUIRE(session->set_state(state).ok());
   CHECK(session->run_frame().done.size() == 2);
   CHECK(session->drain_records(session->next_frame_id() - 1, milliseconds(10'000)).empty());
 }
@@ -210,7 +210,7 @@ TEST_CASE("A node that heartbeats but never answers fails the frame after frame_
   TestWall w(1, 64, 48, 0);
   w.set("timeouts.frame_ms", 1500);
   auto session = w.open_session();
-  session->set_state(demo_state("sphere:24", 20, 10, w.wall));
+  REQUIRE(session->set_state(demo_state("sphere:24", 20, 10, w.wall)).ok());
   auto node = std::make_unique<FakeNode>(w.wall, "n0");
   const auto joined = node->join(*session, "n0");
   REQUIRE(joined);
@@ -242,7 +242,7 @@ TEST_CASE("What a second connection says in a live node's name is refused, and r
   w.start_daemons();
   auto session = w.open_session();
   const protocol::State state = demo_state("sphere:24", 20, 10, w.wall);
-  session->set_state(state);
+  REQUIRE(session->set_state(state).ok());
   REQUIRE(session->wait_for_nodes(kJoin));
   for (int f = 0; f < 2; ++f) REQUIRE(session->run_frame().done.size() == 2);
   const std::string device = session->nodes()[0].device;
@@ -253,7 +253,7 @@ TEST_CASE("What a second connection says in a live node's name is refused, and r
   const std::uint64_t next = session->next_frame_id();
   const TileView view0 = tile_view(w.wall, 0);
   std::vector<protocol::AnyMessage> forged = {
-      protocol::Hello{"n0", 1, "forged device", protocol::kProtocolVersion, {}},
+      protocol::Hello{"n0", 1, "forged device", protocol::kProtocolVersion, {}, protocol::new_token()},
       protocol::Heartbeat{"n1", sid, session->state().state_seq, 1},
       protocol::FrameDone{"n0", sid, next, session->state().state_seq, 1e9},
       protocol::FrameFailed{"n1", sid, next, session->state().state_seq, "forged failure"},
@@ -287,7 +287,7 @@ TEST_CASE("Forged heartbeats do not keep a stopped node in the lock", "[wall][tr
   TestWall w(2, 64, 48, 8, /*curve=*/false, /*node_lost_ms=*/1500);
   w.start_daemons();
   auto session = w.open_session();
-  session->set_state(demo_state("sphere:24", 20, 10, w.wall));
+  REQUIRE(session->set_state(demo_state("sphere:24", 20, 10, w.wall)).ok());
   REQUIRE(session->wait_for_nodes(kJoin));
   REQUIRE(session->run_frame().done.size() == 2);
   REQUIRE(session->drain_records(1, milliseconds(10'000)).empty());
@@ -318,7 +318,7 @@ TEST_CASE("A node's own connection cannot report frames it was not asked, twice,
   TestWall w(1, 64, 48, 0);
   auto session = w.open_session();
   const protocol::State state = demo_state("sphere:24", 20, 10, w.wall);
-  session->set_state(state);
+  REQUIRE(session->set_state(state).ok());
   FakeNode node(w.wall, "n0");
   const auto joined = node.join(*session, "n0");
   REQUIRE(joined);

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <thread>
 
 #include <nlohmann/json.hpp>
 
@@ -15,24 +16,11 @@
 #include "common/net/curve.hpp"
 #include "common/transfer_function.hpp"
 #include "common/volume_io.hpp"
+#include "tests/support/ports.hpp"
 
 namespace voltune::test {
 
 namespace {
-
-// A port the kernel just handed out, so parallel test processes do not collide.
-std::uint16_t free_port() {
-  const int fd = socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in addr{};
-  addr.sin_family = AF_INET;
-  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  addr.sin_port = 0;
-  bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof(addr));
-  socklen_t len = sizeof(addr);
-  getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len);
-  close(fd);
-  return ntohs(addr.sin_port);
-}
 
 }  // namespace
 
@@ -48,9 +36,8 @@ TestWall::TestWall(std::size_t nodes, std::uint32_t tile_w, std::uint32_t tile_h
   j["name"] = "test-" + std::to_string(nodes) + "x1";
   const std::uint32_t wall_w = static_cast<std::uint32_t>(nodes) * (tile_w - blend) + blend;
   j["wall"] = {{"width", wall_w}, {"height", tile_h}};
-  const std::uint16_t events_port = free_port();
-  std::uint16_t records_port = free_port();
-  while (records_port == events_port) records_port = free_port();
+  const auto ports = free_ports(2);  // outside the local port range, where nothing connects to itself
+  const std::uint16_t events_port = ports[0], records_port = ports[1];
   j["head"] = {{"host", "127.0.0.1"}, {"bind", "127.0.0.1"}, {"event_port", events_port}, {"record_port", records_port}};
   j["timeouts"] = {{"node_lost_ms", node_lost_ms}, {"heartbeat_ms", 200}};
   for (std::size_t i = 0; i < nodes; ++i) {
@@ -91,13 +78,33 @@ TestWall::~TestWall() {
   std::filesystem::remove_all(dir, ec);
 }
 
-void TestWall::start_daemons() {
+void TestWall::start_daemons() { start_daemons_on(wall_path); }
+
+void TestWall::start_daemons_on(const std::string& daemon_wall_path, const std::vector<std::string>& extra) {
   LocalWallOptions options;
   options.log_dir = dir + "/logs";
   options.extra_args = {"--validate", "--reference-cache", "none"};
-  auto started = LocalWall::start(wall_path, wall, options);
+  options.extra_args.insert(options.extra_args.end(), extra.begin(), extra.end());
+  auto daemon_wall = load_wall_config(daemon_wall_path);
+  if (!daemon_wall) FAIL(daemon_wall.error().message);
+  auto started = LocalWall::start(daemon_wall_path, *daemon_wall, options);
   if (!started) FAIL(started.error().message);
   daemons = std::move(started).value();
+}
+
+std::string TestWall::write_wall_file(const std::string& name, const nlohmann::json& j) const {
+  const std::string path = dir + "/" + name;
+  std::ofstream(path) << j.dump(2);
+  return path;
+}
+
+bool TestWall::wait_for_log(const std::string& id, const std::string& text, std::chrono::milliseconds timeout) const {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (std::chrono::steady_clock::now() < deadline) {
+    if (log_of(id).find(text) != std::string::npos) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  return log_of(id).find(text) != std::string::npos;
 }
 
 std::unique_ptr<WallSession> TestWall::open_session() {

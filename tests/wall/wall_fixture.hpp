@@ -6,6 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <chrono>
 #include <memory>
 #include <string>
 #include <vector>
@@ -36,6 +37,13 @@ struct TestWall {
   void set(const std::string& key, const nlohmann::json& value);
 
   void start_daemons();
+  // The daemons on another wall file than the head's (e.g. a record port
+  // that goes through a proxy), with extra serve flags.
+  void start_daemons_on(const std::string& daemon_wall_path, const std::vector<std::string>& extra = {});
+  // Writes `j` as a wall file DIR/NAME and returns its path.
+  std::string write_wall_file(const std::string& name, const nlohmann::json& j) const;
+  // Waits until node `id`'s log holds `text` (true) or `timeout` passes.
+  bool wait_for_log(const std::string& id, const std::string& text, std::chrono::milliseconds timeout) const;
   std::unique_ptr<WallSession> open_session();  // sinks collect records and events
   // The lines of node `id`'s log, for failure messages and validation checks.
   std::string log_of(const std::string& id) const;
