@@ -12,7 +12,7 @@ namespace voltune {
 void WallFrameTracker::add(const MetricRecord& r) {
   auto [it, fresh] = frames_.try_emplace(r.frame_id);
   Partial& p = it->second;
-  if (fresh) {
+  if (fresh || p.frame.records == 0) {
     p.frame.frame_id = r.frame_id;
     p.frame.params = r.params;
   }
@@ -28,17 +28,24 @@ void WallFrameTracker::add(const MetricRecord& r) {
   while (frames_.size() > keep_) frames_.erase(frames_.begin());
 }
 
+void WallFrameTracker::expect(std::uint64_t frame_id, std::size_t asked) {
+  Partial& p = frames_[frame_id];
+  p.frame.frame_id = frame_id;
+  p.expected = std::max<std::size_t>(1, asked);
+  while (frames_.size() > keep_) frames_.erase(frames_.begin());
+}
+
 std::vector<WallFrame> WallFrameTracker::complete_frames() const {
   std::vector<WallFrame> out;
   for (const auto& [id, p] : frames_) {
-    if (p.frame.records >= nodes_) out.push_back(p.frame);
+    if (complete(p)) out.push_back(p.frame);
   }
   return out;
 }
 
 std::optional<WallFrame> WallFrameTracker::newest_complete() const {
   for (auto it = frames_.rbegin(); it != frames_.rend(); ++it) {
-    if (it->second.frame.records >= nodes_) return it->second.frame;
+    if (complete(it->second)) return it->second.frame;
   }
   return std::nullopt;
 }

@@ -50,11 +50,15 @@ struct WallFrame {
 };
 
 // Groups records by frame id into wall frames; a frame is complete when
-// `nodes` records of it arrived. Keeps the last `keep` frame ids.
+// `nodes` records of it arrived, or as many as expect() said were asked (the
+// live nodes of that frame: a node down must not leave every frame
+// incomplete). Keeps the last `keep` frame ids.
 class WallFrameTracker {
  public:
   explicit WallFrameTracker(std::size_t nodes, std::size_t keep = 64) : nodes_(nodes), keep_(keep) {}
   void add(const MetricRecord& record);
+  // The frame was asked of `asked` nodes (at least 1).
+  void expect(std::uint64_t frame_id, std::size_t asked);
   // The newest complete frame, nullopt before the first.
   std::optional<WallFrame> newest_complete() const;
   // Every complete frame kept, oldest first.
@@ -65,7 +69,9 @@ class WallFrameTracker {
   struct Partial {
     WallFrame frame;
     double mssim_sum = 0.0, mssim_area = 0.0;
+    std::size_t expected = 0;  // 0: all `nodes_`
   };
+  bool complete(const Partial& p) const { return p.frame.records >= (p.expected > 0 ? p.expected : nodes_); }
   std::size_t nodes_, keep_;
   std::map<std::uint64_t, Partial> frames_;
 };
@@ -112,6 +118,8 @@ class BudgetController {
   virtual ControllerKind kind() const = 0;
   // Every record the wall sends, of any node, in any order.
   virtual void observe(const MetricRecord& record) { frames_.add(record); }
+  // How many nodes a frame was asked of (before its records come).
+  void expect(std::uint64_t frame_id, std::size_t asked) { frames_.expect(frame_id, asked); }
   // The setting of the next frame: request.base with the controller's knobs.
   virtual RenderParams choose(const ControlRequest& request) = 0;
   const ControllerOptions& options() const { return options_; }

@@ -609,7 +609,8 @@ void DisplayDaemon::render_frame(const protocol::Frame& frame) {
     answers_.push_back(std::move(image));
     send(answers_.back());
   }
-  last_liveness_ = Clock::now();  // the answers say we are alive
+  // Heartbeats go on between answers: only they are acknowledged, and the
+  // acks are what tells this daemon its records reach the head.
 }
 
 }  // namespace voltune

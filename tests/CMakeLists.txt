@@ -93,6 +93,11 @@ catch_discover_tests(test_gui EXTRA_ARGS -w NoTests PROPERTIES TIMEOUT 60 LABELS
 add_test(NAME gui.demo COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/gui/gui_demo_test.sh"
          $<TARGET_FILE:voltune-head> $<TARGET_FILE:voltune-display> "${PROJECT_SOURCE_DIR}")
 set_tests_properties(gui.demo PROPERTIES TIMEOUT 180 LABELS "gui;wall")
+# Issue 22: gui --demo whose daemons end (killed mid-run, or at start): the
+# scripted run exits 1 at once, naming the node, how it ended and its log.
+add_test(NAME gui.daemon-exit COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/gui/daemon_exit_test.sh"
+         $<TARGET_FILE:voltune-head> $<TARGET_FILE:voltune-display> "${PROJECT_SOURCE_DIR}")
+set_tests_properties(gui.daemon-exit PROPERTIES TIMEOUT 200 LABELS "gui;wall")
 add_test(NAME gui.tf_editor COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/gui/tf_editor_test.sh"
          $<TARGET_FILE:voltune-head> $<TARGET_FILE:voltune-display> "${PROJECT_SOURCE_DIR}")
 set_tests_properties(gui.tf_editor PROPERTIES TIMEOUT 200 LABELS "gui;wall")

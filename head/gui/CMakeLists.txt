@@ -25,7 +25,7 @@ target_link_libraries(voltune_imgui_backends PUBLIC PkgConfig::IMGUI glfw Vulkan
 
 # The window and its loop.
 add_library(voltune_head_gui STATIC
-  gui_renderer.cpp pcp_view.cpp pcp_density_view.cpp panels.cpp preview_view.cpp gui_app.cpp gui_command.cpp tf_editor_panel.cpp
+  gui_renderer.cpp pcp_view.cpp pcp_density_view.cpp panels.cpp preview_view.cpp gui_app.cpp daemon_watch.cpp gui_command.cpp tf_editor_panel.cpp
   scale_panel.cpp outlier_overlay.cpp wall_plot_panel.cpp budget_panel.cpp)
 target_include_directories(voltune_head_gui PUBLIC "${PROJECT_SOURCE_DIR}")
 target_link_libraries(voltune_head_gui PUBLIC voltune_gui_model voltune_gpu_window voltune_imgui_backends CLI11::CLI11

@@ -35,6 +35,7 @@
 #include "head/gui/bookmarks.hpp"
 #include "head/gui/budget_panel.hpp"
 #include "head/gui/camera_control.hpp"
+#include "head/gui/daemon_watch.hpp"
 #include "head/gui/gui_renderer.hpp"
 #include "head/gui/gui_script.hpp"
 #include "head/gui/panels.hpp"
@@ -128,9 +129,11 @@ nlohmann::json rect_json(ScreenRect r, float scale) {
 class GuiApp {
  public:
   GuiApp(const GuiOptions& o, const WallConfig& wall, Box box, CameraPose home, RenderParams params,
-         TransferFunction tf, Histogram histogram, std::vector<GuiAction> script, Bookmarks bookmarks)
+         TransferFunction tf, Histogram histogram, std::vector<GuiAction> script, Bookmarks bookmarks,
+         LocalWall* daemons)
       : o_(o), wall_(wall), box_(box), control_(home), params_(params), editor_(std::move(tf)),
-        histogram_(std::move(histogram)), script_(std::move(script)), bookmarks_(std::move(bookmarks)) {
+        histogram_(std::move(histogram)), script_(std::move(script)), bookmarks_(std::move(bookmarks)),
+        daemons_(daemons) {
     bookmark_state_.path = o.bookmarks;
     model_.set_history_frames(o.history);
     extras_.density = o.density == "on" ? DensityMode::On : o.density == "off" ? DensityMode::Off : DensityMode::Auto;
@@ -184,6 +187,7 @@ class GuiApp {
   BookmarkPanelState bookmark_state_;
   pcp::PcpModel model_;
   std::unique_ptr<WallLink> link_;
+  DaemonWatch daemons_;
   PcpView pcp_view_;
   PlotExtras extras_;               // density mode, bands
   pcp::OutlierRule outlier_rule_;
@@ -753,6 +757,11 @@ void GuiApp::update_figures(Clock::time_point frame_start) {
 
 std::optional<int> GuiApp::out_of_time() const {
   if (o_.frames == 0) return std::nullopt;
+  if (!daemons_.exited().empty()) {  // a scripted run cannot be what it was asked to be
+    std::cerr << "voltune-head gui: " << daemons_.exited().size()
+              << " display daemon(s) ended during the scripted run (see above); exit 1\n";
+    return 1;
+  }
   const double elapsed_s = ms_between(loop_.started, Clock::now()) / 1000.0;
   if (!loop_.all_joined_once && elapsed_s > o_.join_timeout_s) {
     std::cerr << "voltune-head gui: not every node joined within " << o_.join_timeout_s << " s\n";
@@ -836,6 +845,8 @@ std::optional<int> GuiApp::frame(Window& window, GuiRenderer& renderer) {
   const double refresh_plot_ms = plot_ms_;
   draw_preview_overlays(ImGui::GetBackgroundDrawList(), layout.preview, *link_, view_,
                         plot_visible_ ? plot_window_rect_ : ScreenRect{});
+  daemons_.poll();
+  daemons_.draw(layout.preview);
   if (extras_.bands) {
     draw_outlier_tiles(ImGui::GetBackgroundDrawList(), layout.preview, wall_, model_, summary_.outliers(),
                        plot_visible_ ? plot_window_rect_ : ScreenRect{});
@@ -965,7 +976,7 @@ void install_input_hooks(GLFWwindow* window) {
 
 int run_gui_app(GuiAppSetup s, Window& window, GuiRenderer& renderer, const protocol::State& initial) {
   GuiApp app(s.options, s.wall, s.box, s.home, s.params, initial.transfer_function, std::move(s.histogram),
-             std::move(s.script), std::move(s.bookmarks));
+             std::move(s.script), std::move(s.bookmarks), s.daemons);
   return app.run(window, renderer, initial);
 }
 

@@ -17,6 +17,7 @@
 #include "head/gui/gui_renderer.hpp"
 #include "head/gui/gui_script.hpp"
 #include "head/gui/tf_editor_model.hpp"
+#include "head/wall/local_wall.hpp"
 
 struct GLFWwindow;
 
@@ -32,6 +33,7 @@ struct GuiAppSetup {
   Histogram histogram;  // of the volume's normalised values; empty: the head could not read it
   std::vector<GuiAction> script;
   Bookmarks bookmarks;
+  LocalWall* daemons = nullptr;  // those --demo started (watched for ends), else none
 };
 
 // Key presses are queued (ImGui 1.86 samples key state once per frame, so a

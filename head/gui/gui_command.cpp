@@ -294,7 +294,7 @@ int run_gui_command(const GuiOptions& o) {
     initial.volume = volume_spec;
     initial.reference_params = reference_params(*params);
     const int rc = run_gui_app({o, *wall, box, home, *params, tf_name, std::move(histogram), std::move(script),
-                                std::move(bookmarks).value()},
+                                std::move(bookmarks).value(), daemons.get()},
                                **window, **renderer, initial);
     return rc;  // the renderer goes before the window, ~LocalWall reaps the daemons
   } catch (const vk::VulkanError& e) {

@@ -273,7 +273,7 @@ void WallLink::run() {
           continue;
         }
       }
-      if (control_) control_->frame_asked(session_->next_frame_id());
+      if (control_) control_->frame_asked(session_->next_frame_id(), session_->live_nodes());
       if (overlay) {
         if (auto s = session_->set_overlay(overlay->first, overlay->second); !s) on_log("head", s.error().message);
       }

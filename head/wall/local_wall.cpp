@@ -8,7 +8,9 @@
 #include <chrono>
 #include <cstdlib>
 #include <cstring>
+#include <deque>
 #include <filesystem>
+#include <fstream>
 #include <thread>
 
 namespace voltune {
@@ -60,7 +62,7 @@ Result<std::unique_ptr<LocalWall>> LocalWall::start(const std::string& wall_path
 }
 
 Status LocalWall::spawn(std::size_t i) {
-  const std::string log = options_.log_dir + "/" + node_ids_[i] + ".log";
+  const std::string log = log_of(i);
   // The token file keeps a restarted daemon the same node to this head;
   // --exit-with ends the daemons with this process, however it ends.
   std::vector<std::string> args = {options_.display_binary, "serve", "--wall", wall_path_, "--node", node_ids_[i],
@@ -90,9 +92,40 @@ Status LocalWall::spawn(std::size_t i) {
 std::size_t LocalWall::running() const {
   std::size_t n = 0;
   for (pid_t pid : pids_) {
-    if (pid > 0 && waitpid(pid, nullptr, WNOHANG) == 0) ++n;
+    if (pid <= 0) continue;
+    siginfo_t info{};
+    // WNOWAIT: the exit status stays for reap_exited().
+    if (waitid(P_PID, static_cast<id_t>(pid), &info, WEXITED | WNOHANG | WNOWAIT) == 0 && info.si_pid == 0) ++n;
   }
   return n;
+}
+
+std::string LocalWall::log_of(std::size_t i) const { return options_.log_dir + "/" + node_ids_[i] + ".log"; }
+
+std::vector<DaemonExit> LocalWall::reap_exited(std::size_t tail_lines) {
+  std::vector<DaemonExit> ended;
+  for (std::size_t i = 0; i < pids_.size(); ++i) {
+    int status = 0;
+    if (pids_[i] <= 0 || waitpid(pids_[i], &status, WNOHANG) != pids_[i]) continue;
+    DaemonExit e{node_ids_[i], pids_[i], "", log_of(i), {}};
+    if (WIFEXITED(status)) {
+      e.how = "exited with code " + std::to_string(WEXITSTATUS(status));
+    } else if (WIFSIGNALED(status)) {
+      e.how = "killed by signal " + std::to_string(WTERMSIG(status)) + " (" + strsignal(WTERMSIG(status)) + ")";
+    } else {
+      e.how = "ended (wait status " + std::to_string(status) + ")";
+    }
+    std::ifstream log(e.log_path);
+    std::deque<std::string> last;
+    for (std::string line; std::getline(log, line);) {
+      last.push_back(line.substr(0, 300));
+      if (last.size() > tail_lines) last.pop_front();
+    }
+    e.log_tail.assign(last.begin(), last.end());
+    pids_[i] = -1;
+    ended.push_back(std::move(e));
+  }
+  return ended;
 }
 
 void LocalWall::kill_node(std::size_t i) {

@@ -20,6 +20,15 @@ struct LocalWallOptions {
   std::vector<std::string> extra_args;  // e.g. {"--windowed"} or {"--validate"}
 };
 
+// A daemon that ended on its own: which, how, and the end of its log.
+struct DaemonExit {
+  std::string node;
+  pid_t pid = 0;
+  std::string how;  // "exited with code 1", "killed by signal 9 (Killed)"
+  std::string log_path;
+  std::vector<std::string> log_tail;
+};
+
 class LocalWall {
  public:
   // Spawns `voltune-display serve --wall WALL --node I` for every node, each
@@ -33,7 +42,10 @@ class LocalWall {
   LocalWall(const LocalWall&) = delete;
   LocalWall& operator=(const LocalWall&) = delete;
 
-  std::size_t running() const;  // reaps exited children first
+  std::size_t running() const;  // children not exited (none is reaped here)
+  // Reaps the daemons that ended since the last call (not those ended by
+  // kill_node or the destructor) and tells how, with their logs' last lines.
+  std::vector<DaemonExit> reap_exited(std::size_t tail_lines = 8);
   const std::vector<pid_t>& pids() const { return pids_; }
   // Kills node `i` (SIGKILL, like a crash) or starts it again.
   void kill_node(std::size_t i);
@@ -44,6 +56,7 @@ class LocalWall {
   Status spawn(std::size_t i);
   std::string wall_path_;
   LocalWallOptions options_;
+  std::string log_of(std::size_t i) const;
   std::vector<pid_t> pids_;
   std::vector<std::string> node_ids_;
 };

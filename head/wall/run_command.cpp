@@ -222,13 +222,15 @@ class BatchRun {
     print(t);
     if (stop_signal_ != 0) return 128 + stop_signal_;
     const bool ok = all_joined_ && !t.any_lost && !step_failed_ && t.records_missing == 0 && write_failures_ == 0 &&
-                    wall_complete_ && last_frame_ == total_frames_;
+                    t.records_unrendered == 0 && wall_complete_ && last_frame_ == total_frames_;
     return ok ? 0 : 1;
   }
 
  private:
   struct Totals {
-    std::uint64_t records_missing = 0;
+    std::uint64_t records_missing = 0;     // frame_done came, its record did not
+    std::uint64_t records_expected = 0;    // every node, every frame of the script
+    std::uint64_t records_unrendered = 0;  // expected, never rendered (no node, a node lost, the run stopped)
     bool any_lost = false, any_failed = false;
   };
 
@@ -352,6 +354,7 @@ class BatchRun {
     }
     SessionSinks sinks;
     sinks.record = [this](const MetricRecord& r) {
+      ++records_received_;
       if (!writer_->append(r)) ++write_failures_;
       if (current_ != nullptr) current_->records.push_back(r);
       if (control_) control_->observe(r);
@@ -465,7 +468,7 @@ class BatchRun {
     if ((f == 0 && step.capture_reference) || step.reference_every_frame) {
       session_->command(protocol::CommandKind::CaptureReference);
     }
-    if (control_) control_->frame_asked(session_->next_frame_id());
+    if (control_) control_->frame_asked(session_->next_frame_id(), session_->live_nodes());
     const bool last = ++frames_done_ == total_frames_;
     if (last) image_frame_ = session_->next_frame_id();
     const std::uint32_t preview = script_.preview_width;
@@ -517,7 +520,13 @@ class BatchRun {
     summary["never_joined"] = never_joined_;
     summary["join_problems"] = join_problems_;
     t.records_missing = missing_.size() + session_->records_expired();
+    t.records_expected = total_frames_ * wall_.nodes.size();
+    const std::uint64_t accounted = records_received_ + t.records_missing;
+    t.records_unrendered = t.records_expected > accounted ? t.records_expected - accounted : 0;
     summary["records_missing"] = t.records_missing;
+    summary["records_expected"] = t.records_expected;
+    summary["records_received"] = records_received_;
+    summary["records_never_rendered"] = t.records_unrendered;
     summary["record_write_failures"] = write_failures_;
     summary["wall_image_complete"] = wall_complete_;
     std::vector<double> all_overhead;
@@ -583,9 +592,12 @@ class BatchRun {
     }
     std::string nj;
     for (const auto& id : never_joined_) nj += (nj.empty() ? "" : ", ") + id;
-    std::printf("records missing: %llu; nodes lost: %s; never joined: %s; frames failed: %s\n",
-                static_cast<unsigned long long>(t.records_missing), t.any_lost ? "yes" : "no",
-                nj.empty() ? "none" : nj.c_str(), t.any_failed ? "yes" : "no");
+    // Records of frames no node rendered are not "missing": they never were.
+    std::printf("records: %llu of %llu; records missing: %llu; never rendered: %llu; nodes lost: %s; never joined: %s; "
+                "frames failed: %s\n",
+                static_cast<unsigned long long>(records_received_), static_cast<unsigned long long>(t.records_expected),
+                static_cast<unsigned long long>(t.records_missing), static_cast<unsigned long long>(t.records_unrendered),
+                t.any_lost ? "yes" : "no", nj.empty() ? "none" : nj.c_str(), t.any_failed ? "yes" : "no");
     if (const auto e = all_prediction_errors(); !e.empty()) {
       std::printf("cost model: %zu records predicted; |predicted - time| / time: median %.1f %%, p90 %.1f %%\n",
                   e.size(), 100.0 * median(e), 100.0 * percentile(e, 90.0));
@@ -618,6 +630,7 @@ class BatchRun {
   std::vector<std::string> events_;
   std::size_t events_logged_ = 0;
   std::uint64_t write_failures_ = 0;
+  std::uint64_t records_received_ = 0;
   std::uint64_t total_frames_ = 0, frames_done_ = 0, last_frame_ = 0;
   bool all_joined_ = false, step_failed_ = false, wall_complete_ = false;
   std::vector<std::string> never_joined_;

@@ -173,7 +173,9 @@ std::uint32_t RunControl::first_stride(const RenderParams& reference, const Wall
   return predicted.value_or(protocol::kMaxRefineStride);
 }
 
-void RunControl::frame_asked(std::uint64_t frame_id) {
+void RunControl::frame_asked(std::uint64_t frame_id, std::size_t asked) {
+  all_.expect(frame_id, asked);
+  controller_->expect(frame_id, asked);
   if (pending_is_pass_) {
     Rest& rest = rests_.back();
     rest.frames.push_back(frame_id);

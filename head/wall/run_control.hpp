@@ -65,7 +65,8 @@ class RunControl {
   FramePlan plan(const RenderParams& params, const Camera& camera, const TransferFunction& tf,
                  const RenderParams& reference, const WallSession& session);
   // The frame just asked (after choose or plan): counted under the current budget.
-  void frame_asked(std::uint64_t frame_id);
+  // The next frame was asked of `asked` nodes (the live ones).
+  void frame_asked(std::uint64_t frame_id, std::size_t asked);
   // The frame's outcome arrived (every node done): when, for the refinement's times.
   void frame_done(std::uint64_t frame_id);
   void observe(const MetricRecord& record);

@@ -224,6 +224,7 @@ void WallSession::command(protocol::CommandKind command, const std::string& topi
 
 void WallSession::refuse(NodeState* node, bool foreign, const std::string& why) {
   protocol::NodeStatus& status = node != nullptr ? node->rejected : unattributed_;
+  if (node != nullptr) node->last_refused = Clock::now();
   if (foreign) status.count_foreign(why);
   else status.count_unasked(why);
   const std::uint64_t n = foreign ? status.foreign : status.unasked;
@@ -327,6 +328,7 @@ void WallSession::on_frame_done(NodeState& node, const protocol::FrameDone& m) {
   }
   node.last_seen = Clock::now();
   f->done.insert(node.id);
+  f->done_at[node.id] = Clock::now();
   node.last_frame_done = std::max(node.last_frame_done, m.frame_id);
   if (pending_ && m.frame_id == pending_->outcome.frame_id) frame_ms_[node.id] = m.frame_ms;
 }
@@ -518,6 +520,7 @@ void WallSession::receive_one(std::vector<zmq::message_t>& parts) {
     const protocol::ProtocolError& e = parsed.error();
     NodeState* node = find(e.node);
     protocol::NodeStatus& status = node != nullptr ? node->rejected : unattributed_;
+    if (node != nullptr) node->last_refused = Clock::now();
     status.count(e);
     if (worth_logging(status.rejected())) log(e.node.empty() ? "?" : e.node, "rejected: " + e.message);
     if (e.kind == protocol::ProtocolErrorKind::VersionMismatch && node != nullptr) {
@@ -755,14 +758,21 @@ std::vector<std::pair<std::string, std::uint64_t>> WallSession::drain_records(st
   std::vector<std::pair<std::string, std::uint64_t>> missing;
   while (true) {
     missing.clear();
-    // Every frame a node reported done must have its record.
+    // Every frame a node reported done must have its record; one of a node
+    // that had a message refused since its frame_done may have been that
+    // message: waiting would only cost the timeout.
+    bool worth_waiting = false;
     for (const auto& [id, f] : asked_) {
       if (id > up_to_frame) break;
       for (const auto& node : f.done) {
-        if (f.recorded.count(node) == 0) missing.emplace_back(node, id);
+        if (f.recorded.count(node) != 0) continue;
+        missing.emplace_back(node, id);
+        const NodeState* n = find(node);
+        const auto done = f.done_at.find(node);
+        if (n == nullptr || done == f.done_at.end() || n->last_refused < done->second) worth_waiting = true;
       }
     }
-    if (missing.empty() || Clock::now() >= deadline) return missing;
+    if (missing.empty() || !worth_waiting || Clock::now() >= deadline) return missing;
     poll(milliseconds(10));
   }
 }

@@ -39,6 +39,9 @@ struct NodeState {
   bool live = false;
   bool joined = false;      // was live at some point of this session
   bool mismatched = false;  // speaks another protocol version
+  // When a message naming it was last refused or failed to parse: a record
+  // that never arrives after that is not waited for (drain_records).
+  std::chrono::steady_clock::time_point last_refused{};
   std::uint64_t times_lost = 0;
   std::uint64_t rejoined = 0;
   std::chrono::steady_clock::time_point last_seen{};     // last message accepted from it
@@ -182,6 +185,7 @@ class WallSession {
     std::uint32_t preview_width = 256;
     std::optional<protocol::RefinePass> refine;  // a refinement pass (its records carry it)
     std::set<std::string> asked, done, failed, recorded, imaged;
+    std::map<std::string, std::chrono::steady_clock::time_point> done_at;  // node -> its frame_done's arrival
     std::map<std::string, double> predicted_ms;  // node -> the cost model's time for this frame, when it had one
     bool complete() const;
   };

@@ -238,6 +238,38 @@ TEST_CASE("Wall frames complete with every node and take the slowest time", "[co
   CHECK(*f->mssim == Approx(0.98));  // equal tiles: the mean of the two that measured
 }
 
+TEST_CASE("With a node down, frames complete with the nodes asked and the controller still moves",
+          "[common.controller]") {
+  WallFrameTracker t(3);
+  RenderParams p;
+  t.expect(1, 2);  // asked of the two live nodes
+  t.add(record("a", 1, p, 10.0));
+  CHECK_FALSE(t.newest_complete().has_value());
+  t.add(record("b", 1, p, 30.0));
+  REQUIRE(t.newest_complete().has_value());
+  CHECK(t.newest_complete()->slowest_ms == 30.0);
+  t.add(record("a", 2, p, 10.0));  // not expected: all three are needed
+  t.add(record("b", 2, p, 10.0));
+  CHECK(t.newest_complete()->frame_id == 1);
+
+  // The VTK rule (it moves on measured wall frames only) on a two-node wall
+  // whose node b is down: each frame asked of a alone still counts.
+  VtkController c(two_nodes());
+  RenderParams base;
+  base.sample_dist = 0.5;
+  std::size_t switches = 0;
+  RenderParams last = base;
+  for (std::uint64_t id = 1; id <= 30; ++id) {
+    const RenderParams q = c.choose({base, 60.0, nullptr});
+    if (control_label(q, {}) != control_label(last, {})) ++switches;
+    last = q;
+    c.expect(id, 1);
+    c.observe(record("a", id, q, synthetic_ms(q)));
+  }
+  CHECK(switches >= 1);
+  CHECK(last.sample_dist > base.sample_dist);
+}
+
 TEST_CASE("VTK rule reproduces ComputeReductionFactor step by step", "[common.controller]") {
   // allocated 100 ms; full = measured / RF; RF = mean(allocated / full, RF); snapped.
   CHECK(vtk_reduction_factor(1.0, 100.0, 400.0) == 0.5);   // new 0.25, mean 0.625

@@ -128,7 +128,7 @@ run_wall() {
   for i in 0 1; do
     [ $i = 0 ] && ns=$n0 || ns=$n1
     XDG_RUNTIME_DIR=$out/xdg ip netns exec "$ns" timeout 90 "$display_bin" serve --wall "$wall" --node $i \
-      --headless --reference-cache none "$@" >"$out/node$i.log" 2>&1 &
+      --headless --reference-cache none --exit-with $$ "$@" >"$out/node$i.log" 2>&1 &
     pid=$!
     pids+=("$pid")
     dpids+=("$pid")

@@ -14,6 +14,10 @@
 #      waiting daemon: exit 0 within 2 s, "stopped by signal"
 #   g) plot_on / plot_rect: the assembled wall.png shows the plot inside the
 #      rectangle on the listed node's tile only; an unknown node is exit 2
+#   h) a FIFO as the volume, a 300-byte TF name, a TF of 3000 points, an eye
+#      at 1e308: exit 2 at load within 5 s, no daemon started
+#   i) a budget with one of two nodes down: the controller counts and moves
+#      on the live node's frames; the summary counts the records never rendered
 # Usage: run_cli_test.sh VOLTUNE_HEAD VOLTUNE_DISPLAY
 set -uo pipefail
 head_bin=$1
@@ -132,7 +136,7 @@ out=$("$display" serve --wall "$tmp/badbind.json" --node a --insecure 2>&1); rc=
 [ $rc = 2 ] || fail "f: serve on a foreign address: exit $rc, expected 2"
 grep -q "is not an address of this host" <<<"$out" || fail "f: message: $out"
 [ $((SECONDS - t0)) -le 5 ] || fail "f: took $((SECONDS - t0)) s"
-"$display" serve --wall "$wall" --node a >"$tmp/f.log" 2>&1 &
+"$display" serve --wall "$wall" --node a --exit-with $$ >"$tmp/f.log" 2>&1 &
 serve_pid=$!
 pids+=("$serve_pid")
 for _ in $(seq 300); do grep -q "\] tile " "$tmp/f.log" && break; sleep 0.1; done
@@ -173,6 +177,64 @@ sed 's/"plot_on": \["a"\]/"plot_on": ["zz"]/' "$tmp/plot.json" >"$tmp/plot-bad.j
 out=$("$head_bin" run --wall "$wall" --script "$tmp/plot-bad.json" --out "$tmp/g2" --local 2>&1); rc=$?
 [ $rc = 2 ] || fail "g: an unknown plot_on node: exit $rc, expected 2"
 grep -q "plot_on: no node 'zz'" <<<"$out" || fail "g: message: $out"
+
+echo "== h: inputs no daemon could take: exit 2 at load, fast, no daemon started"
+mkfifo "$tmp/data/pipe.raw"
+echo '{"dims": [16, 16, 16], "type": "uint8"}' >"$tmp/data/pipe.raw.json"
+script "$tmp/h-fifo.json" "$tmp/data/pipe.raw" 1
+long=$(printf 'x%.0s' $(seq 300))
+cat >"$tmp/h-name.json" <<EOF
+{"volume": "sphere:16", "transfer_function": {"name": "$long", "points": [[0, 0, 0, 0, 0], [1, 1, 1, 1, 0.5]]},
+ "camera": "orbit:20,10", "steps": [{"name": "s", "frames": 1}]}
+EOF
+/usr/bin/python3 - "$tmp/h-points.json" <<'PY'
+import json, sys
+pts = [[i / 2999, 0.5, 0.5, 0.5, 0.1] for i in range(3000)]
+json.dump({"volume": "sphere:16", "transfer_function": {"name": "many", "points": pts}, "camera": "orbit:20,10",
+           "steps": [{"name": "s", "frames": 1}]}, open(sys.argv[1], "w"))
+PY
+sed 's/"orbit:20,10"/"orbit:0,0,1e308"/' "$tmp/short.json" >"$tmp/h-far.json"
+for c in "fifo:is a FIFO (named pipe), not a file" "name:transfer_function.name" "points:exceeds the limit" "far:camera"; do
+  name=${c%%:*} want=${c#*:}
+  t0=$(date +%s.%N)
+  out=$(timeout 60 "$head_bin" run --wall "$wall" --script "$tmp/h-$name.json" --out "$tmp/h-$name" --local 2>&1); rc=$?
+  took=$(python3 -c "import sys,time; print(round(time.time() - float(sys.argv[1]), 2))" "$t0")
+  echo "   | $name: exit $rc after $took s: $(tail -n 1 <<<"$out" | cut -c1-160)"
+  [ $rc = 2 ] || fail "h: $name: exit $rc, expected 2"
+  grep -qF -- "$want" <<<"$out" || fail "h: $name: the message does not say '$want'"
+  python3 -c "import sys; sys.exit(0 if float(sys.argv[1]) < 5 else 1)" "$took" || fail "h: $name took $took s"
+  [ ! -e "$tmp/h-$name/logs" ] || fail "h: $name: daemons were started for a refused input"
+done
+
+echo "== i: a budget with one of two nodes down"
+"$display" serve --wall "$wall" --node a --exit-with $$ >"$tmp/i-a.log" 2>&1 &
+pids+=($!)
+cat >"$tmp/i.json" <<EOF
+{"volume": "sphere:16", "transfer_function": "grey", "camera": "orbit:20,10", "params": {"sampleDist": 0.25},
+ "budget_ms": 0.001, "controller": "vtk", "steps": [{"name": "s", "frames": 8}]}
+EOF
+t0=$SECONDS
+"$head_bin" run --wall "$wall" --script "$tmp/i.json" --out "$tmp/i" --join-timeout 3 >"$tmp/i.log" 2>&1; rc=$?
+took=$((SECONDS - t0))
+grep -E "^records:|control" "$tmp/i.log" | sed 's/^/   | /'
+[ $rc = 1 ] || fail "i: exit $rc, expected 1 (node b never joined)"
+[ $took -le 30 ] || fail "i: took $took s (refused or missing records must cost no waits)"
+msg=$(/usr/bin/python3 - "$tmp/i/summary.json" "$tmp/i/metrics.jsonl" <<'PY'
+import json, sys
+s = json.load(open(sys.argv[1]))
+recs = [json.loads(l) for l in open(sys.argv[2])]
+sds = sorted({r["params"]["sampleDist"] for r in recs})
+bad = []
+if s["never_joined"] != ["b"]: bad.append(f"never_joined {s['never_joined']}")
+if s["control"]["frames"] < 6: bad.append(f"the controller counted {s['control']['frames']} frames of 8")
+if s["control"]["switches"] < 1 or len(sds) < 2: bad.append(f"sampleDist never moved: {sds}")
+if s["records_expected"] != 16 or s["records_received"] != 8 or s["records_never_rendered"] != 8:
+    bad.append(f"records expected/received/never rendered {s['records_expected']}/{s['records_received']}/{s['records_never_rendered']}")
+print("; ".join(bad))
+PY
+) || msg="cannot read $tmp/i"
+[ -z "$msg" ] || fail "i: $msg"
+grep -q "^records: 8 of 16; records missing: 0; never rendered: 8" "$tmp/i.log" || fail "i: the summary line does not count the records never rendered"
 
 [ $failed = 0 ] && echo "run-cli: all cases passed"
 exit $failed

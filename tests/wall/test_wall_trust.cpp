@@ -449,3 +449,48 @@ TEST_CASE("A program holding the head's ports leaves nothing behind and learns n
   check_records_are(w.records, real, 4);
   CHECK(w.daemons->running() == 2);
 }
+
+TEST_CASE("A record refused after its frame_done is not waited for: drain_records returns at once", "[wall][trust]") {
+  TestWall w(1, 64, 48, 0);
+  auto session = w.open_session();
+  const protocol::State state = demo_state("sphere:24", 20, 10, w.wall);
+  REQUIRE(session->set_state(state).ok());
+  FakeNode node(w.wall, "n0");
+  const auto joined = node.join(*session, "n0");
+  REQUIRE(joined);
+  REQUIRE(session->wait_for_nodes(milliseconds(5000)));
+  const std::uint64_t id = session->request_frame();
+  node.send(protocol::FrameDone{"n0", *joined, id, session->state().state_seq, 1.0});
+  std::optional<FrameOutcome> out;
+  for (int i = 0; i < 100 && !out; ++i) out = session->poll_frame(milliseconds(50));
+  REQUIRE(out);
+  REQUIRE(out->done.size() == 1);
+  // Its record comes in another scene's name: refused, so it never arrives.
+  MetricRecord wrong = record_for("n0", id, state, tile_view(w.wall, 0));
+  wrong.volume = "ml:64";
+  node.send(protocol::Record{"n0", *joined, id, wrong});
+  session->pump(milliseconds(300));
+  REQUIRE(session->nodes()[0].rejected.rejected() >= 1);
+  const auto t0 = Clock::now();
+  const auto missing = session->drain_records(id, milliseconds(10'000));
+  const double waited = seconds_since(t0);
+  REQUIRE(missing.size() == 1);
+  CHECK(missing[0] == std::pair<std::string, std::uint64_t>{"n0", id});
+  CHECK(waited < 0.5);  // not the 10 s timeout
+
+  // Without a refusal the record is waited for (and arrives late).
+  const std::uint64_t next = session->request_frame();
+  node.send(protocol::FrameDone{"n0", *joined, next, session->state().state_seq, 1.0});
+  out.reset();
+  for (int i = 0; i < 100 && !out; ++i) out = session->poll_frame(milliseconds(50));
+  REQUIRE(out);
+  std::thread late([&] {
+    std::this_thread::sleep_for(milliseconds(700));
+    node.send(protocol::Record{"n0", *joined, next, record_for("n0", next, state, tile_view(w.wall, 0))});
+  });
+  const auto t1 = Clock::now();
+  const auto still = session->drain_records(next, milliseconds(10'000));
+  late.join();
+  CHECK(seconds_since(t1) >= 0.6);
+  CHECK(still.size() == 1);  // only the refused one of the first frame
+}

@@ -11,9 +11,9 @@ trap 'rm -rf "$tmp"' EXIT
 export XDG_RUNTIME_DIR=${XDG_RUNTIME_DIR:-$tmp}
 cat >"$tmp/run.sh" <<INNER
 set -u
-"$build/display/voltune-display" serve --wall "$src/configs/local-2x1.json" --node 0 --windowed --validate --reference-cache none >"$tmp/n0.log" 2>&1 &
+"$build/display/voltune-display" serve --wall "$src/configs/local-2x1.json" --node 0 --windowed --validate --reference-cache none --exit-with $$ >"$tmp/n0.log" 2>&1 &
 p0=\$!
-"$build/display/voltune-display" serve --wall "$src/configs/local-2x1.json" --node 1 --windowed --validate --reference-cache none >"$tmp/n1.log" 2>&1 &
+"$build/display/voltune-display" serve --wall "$src/configs/local-2x1.json" --node 1 --windowed --validate --reference-cache none --exit-with $$ >"$tmp/n1.log" 2>&1 &
 p1=\$!
 "$build/head/voltune-head" run --wall "$src/configs/local-2x1.json" --script "$src/configs/demo-session.json" --out "$tmp/out" --quit-nodes >"$tmp/head.log" 2>&1
 head_rc=\$?
