@@ -1,5 +1,7 @@
 #include "common/image.hpp"
 
+#include "common/atomic_file.hpp"
+
 #include <algorithm>
 #include <cstring>
 #include <limits>
@@ -15,14 +17,16 @@ Status write_png(const std::string& path, const ImageRGBA8& image) {
   if (image.width == 0 || image.height == 0) {
     return make_error("cannot write empty image to '" + path + "'");
   }
-  std::error_code ec;
-  const auto parent = std::filesystem::path(path).parent_path();
-  if (!parent.empty()) std::filesystem::create_directories(parent, ec);
-  const int ok = stbi_write_png(path.c_str(), static_cast<int>(image.width),
-                                static_cast<int>(image.height), 4, image.pixels.data(),
-                                static_cast<int>(image.width * 4));
-  if (ok == 0) return make_error("could not write PNG '" + path + "'");
-  return ok_status();
+  // Encoded in memory, then written whole (common/atomic_file.hpp): a full
+  // disk leaves no 0-byte or half PNG behind.
+  std::string bytes;
+  const auto append = [](void* context, void* data, int size) {
+    static_cast<std::string*>(context)->append(static_cast<const char*>(data), static_cast<std::size_t>(size));
+  };
+  const int ok = stbi_write_png_to_func(append, &bytes, static_cast<int>(image.width), static_cast<int>(image.height),
+                                        4, image.pixels.data(), static_cast<int>(image.width * 4));
+  if (ok == 0) return make_error("could not encode PNG '" + path + "'");
+  return write_file_atomically(path, bytes);
 }
 
 Result<ImageRGBA8> read_png(const std::string& path) {

@@ -8,6 +8,10 @@
 #include <filesystem>
 #include <fstream>
 
+#include <unistd.h>
+
+#include "common/atomic_file.hpp"
+
 namespace voltune {
 
 using nlohmann::json;
@@ -240,6 +244,9 @@ Result<RecordWriter> RecordWriter::open(const std::string& path) {
   if (Status s = create_parent(path); !s.ok()) return s.error();
   std::FILE* f = std::fopen(path.c_str(), "ab+");
   if (!f) return io_error(path, "cannot open for appending");
+  // Unbuffered: each line is one write(), so a failed one leaves nothing
+  // queued in the FILE to come out later as half a line.
+  std::setvbuf(f, nullptr, _IONBF, 0);
   RecordWriter writer;
   writer.file_.reset(f);
   writer.path_ = path;
@@ -255,8 +262,14 @@ Status RecordWriter::append_json(const json& record) {
   // UTF-8 is replaced rather than thrown on. One fwrite, then flushed.
   std::string line = record.dump(-1, ' ', false, json::error_handler_t::replace);
   line += '\n';
-  if (std::fwrite(line.data(), 1, line.size(), file_.get()) != line.size() || std::fflush(file_.get()) != 0) {
-    return io_error(path_, "cannot append a record");
+  std::FILE* f = file_.get();
+  const off_t before = ::lseek(fileno(f), 0, SEEK_END);
+  if (std::fwrite(line.data(), 1, line.size(), f) != line.size() || std::fflush(f) != 0) {
+    const int err = errno;
+    // Only whole lines: what part of this one reached the file goes again.
+    std::clearerr(f);
+    if (before >= 0 && ::ftruncate(fileno(f), before) == 0) (void)std::fseek(f, 0, SEEK_END);
+    return make_error(path_ + ": cannot append a record: " + std::strerror(err) + free_space_note(path_));
   }
   return ok_status();
 }

@@ -13,6 +13,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "common/atomic_file.hpp"
 #include "common/image.hpp"
 #include "common/record_store.hpp"
 #include "common/statistics.hpp"
@@ -177,24 +178,20 @@ std::optional<FrameOutcome> run_frame_unless_stopped(WallSession& session, proto
 }
 
 // Writes next to the final name and renames: a reader never sees half a summary.
-void write_summary(const std::string& dir, const nlohmann::json& summary) {
-  const std::string path = dir + "/summary.json";
-  std::ofstream(path + ".tmp") << summary.dump(2) << "\n";
-  std::error_code ec;
-  std::filesystem::rename(path + ".tmp", path, ec);
+Status write_summary(const std::string& dir, const nlohmann::json& summary) {
+  return write_file_atomically(dir + "/summary.json", summary.dump(2) + "\n");
 }
 
 // The assembled wall of the last frame, at the script's wall_image width.
-void write_wall_png(const WallImage& assembled, const SessionScript& script, const std::string& dir,
-                    std::vector<std::string>& events) {
-  if (assembled.tiles_added() == 0) return;
+Status write_wall_png(const WallImage& assembled, const SessionScript& script, const std::string& dir) {
+  if (assembled.tiles_added() == 0) return ok_status();
   ImageRGBA8 image = assembled.image();
   if (script.wall_image_width && *script.wall_image_width != image.width) {
     const auto h = std::max<std::uint32_t>(
         1, static_cast<std::uint32_t>(std::lround(double(image.height) * *script.wall_image_width / image.width)));
     image = resized(image, *script.wall_image_width, h);
   }
-  if (auto s = write_png(dir + "/wall.png", image); !s) events.push_back(s.error().message);
+  return write_png(dir + "/wall.png", image);
 }
 
 std::vector<std::string> not_live(const WallSession& session) {
@@ -220,9 +217,13 @@ class BatchRun {
     finish();
     const Totals t = write_summary_json();
     print(t);
+    // The record writer's error was told when it happened; the rest now.
+    for (std::size_t i = write_failures_ > 0 ? 1 : 0; i < write_errors_.size(); ++i) {
+      std::fprintf(stderr, "voltune-head run: %s\n", write_errors_[i].c_str());
+    }
     if (stop_signal_ != 0) return 128 + stop_signal_;
     const bool ok = all_joined_ && !t.any_lost && !step_failed_ && t.records_missing == 0 && write_failures_ == 0 &&
-                    t.records_unrendered == 0 && wall_complete_ && last_frame_ == total_frames_;
+                    write_errors_.empty() && t.records_unrendered == 0 && wall_complete_ && last_frame_ == total_frames_;
     return ok ? 0 : 1;
   }
 
@@ -355,7 +356,15 @@ class BatchRun {
     SessionSinks sinks;
     sinks.record = [this](const MetricRecord& r) {
       ++records_received_;
-      if (!writer_->append(r)) ++write_failures_;
+      if (auto s = writer_->append(r); !s) {
+        // A full disk: what follows would be lost too. The run stops here.
+        if (write_failures_++ == 0) {
+          write_errors_.push_back(s.error().message + "; the run stops");
+          events_.push_back(write_errors_.back());
+          std::fprintf(stderr, "voltune-head run: %s\n", write_errors_.back().c_str());
+          step_failed_ = true;
+        }
+      }
       if (current_ != nullptr) current_->records.push_back(r);
       if (control_) control_->observe(r);
       if (!plot_on_.empty() || plot_shown_) {
@@ -503,7 +512,10 @@ class BatchRun {
     current_ = nullptr;
     if (options_.quit_nodes || options_.local) session_->command(protocol::CommandKind::Quit);
     wall_complete_ = assembled_.complete();
-    write_wall_png(assembled_, script_, options_.out_dir, events_);
+    if (auto s = write_wall_png(assembled_, script_, options_.out_dir); !s) {
+      events_.push_back(s.error().message);
+      write_errors_.push_back(s.error().message);
+    }
   }
 
   Totals write_summary_json() {
@@ -566,7 +578,7 @@ class BatchRun {
     }
     summary["unattributed_rejections"] = session_->unattributed_rejections().to_json();
     summary["events"] = events_;
-    write_summary(options_.out_dir, summary);
+    if (auto s = write_summary(options_.out_dir, summary); !s) write_errors_.push_back(s.error().message);
     return t;
   }
 
@@ -630,6 +642,7 @@ class BatchRun {
   std::vector<std::string> events_;
   std::size_t events_logged_ = 0;
   std::uint64_t write_failures_ = 0;
+  std::vector<std::string> write_errors_;  // files the run could not write, each with why
   std::uint64_t records_received_ = 0;
   std::uint64_t total_frames_ = 0, frames_done_ = 0, last_frame_ = 0;
   bool all_joined_ = false, step_failed_ = false, wall_complete_ = false;

@@ -116,6 +116,14 @@ elif bad:
     print(f"{path}: {len(bad)} of {n} records are not {want}: " + "; ".join(bad[:4]))
 elif frames and len(seen) != 2 * int(frames):
     print(f"{path}: {len(seen)} (node, frame) records, expected {2 * int(frames)}")
+else:
+    # Every session on kept daemons knows each node's device, and its events
+    # are not a flood of repeated hellos.
+    summary = json.load(open(path.replace("metrics.jsonl", "summary.json")))
+    devices = {n["id"]: n["device"] for n in summary["nodes"]}
+    hellos = [e for e in summary["events"] if "hello from" in e]
+    if not all(devices.values()): print(f"summary.json: a node without its device: {devices}")
+    elif len(hellos) > 2: print(f"summary.json: {len(hellos)} hello events: {hellos[:4]}")
 EOF
 ) || msg="cannot read $1/metrics.jsonl"
   [ -z "$msg" ] || { fail "$msg"; return 1; }

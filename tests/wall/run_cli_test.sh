@@ -18,6 +18,8 @@
 #      at 1e308: exit 2 at load within 5 s, no daemon started
 #   i) a budget with one of two nodes down: the controller counts and moves
 #      on the live node's frames; the summary counts the records never rendered
+#   j) a full disk (tmpfs in a mount namespace): exit non-zero naming the file,
+#      the reason and the disk; only whole lines; no 0-byte or temporary files
 # Usage: run_cli_test.sh VOLTUNE_HEAD VOLTUNE_DISPLAY
 set -uo pipefail
 head_bin=$1
@@ -235,6 +237,49 @@ PY
 ) || msg="cannot read $tmp/i"
 [ -z "$msg" ] || fail "i: $msg"
 grep -q "^records: 8 of 16; records missing: 0; never rendered: 8" "$tmp/i.log" || fail "i: the summary line does not count the records never rendered"
+
+echo "== j: a full disk (a 256 KiB tmpfs in a mount namespace of this test's own)"
+mkdir -p "$tmp/full"
+script "$tmp/j.json" "sphere:16" 2000
+cat >"$tmp/j-inner.sh" <<'EOF'
+# In its own mount namespace: a small tmpfs as the run's --out, the run, then
+# what it left there (checked before the namespace and its tmpfs go).
+full=$1 head_bin=$2 wall=$3 script=$4 tmp=$5
+mount -t tmpfs -o size=256k tmpfs "$full" || exit 77
+timeout 120 "$head_bin" run --wall "$wall" --script "$script" --out "$full/out" --local >"$tmp/j.log" 2>&1
+echo $? >"$tmp/j.rc"
+/usr/bin/python3 - "$full/out" >"$tmp/j.check" 2>&1 <<'PY'
+import json, os, sys
+out = sys.argv[1]
+data = open(out + "/metrics.jsonl", "rb").read()
+lines = data.split(b"\n")
+assert lines[-1] == b"", "metrics.jsonl ends in a partial line"
+for l in lines[:-1]: json.loads(l)
+for name in ("summary.json", "wall.png"):
+    p = os.path.join(out, name)
+    if os.path.exists(p):
+        assert os.path.getsize(p) > 0, name + " is a 0-byte file"
+        if name.endswith(".json"): json.load(open(p))
+left = [f for f in os.listdir(out) if ".tmp" in f]
+assert not left, f"temporary files left: {left}"
+print(f"{len(lines) - 1} whole lines in metrics.jsonl; summary.json there: {os.path.exists(out + '/summary.json')}")
+PY
+EOF
+if [ "$(id -u)" != 0 ] || ! unshare -m true 2>/dev/null; then
+  echo "   (j: skipped: needs root for a mount namespace)"
+else
+  unshare -m bash "$tmp/j-inner.sh" "$tmp/full" "$head_bin" "$wall" "$tmp/j.json" "$tmp"; r=$?
+  if [ $r = 77 ]; then
+    echo "   (j: skipped: cannot mount a tmpfs)"
+  else
+    grep -E "No space|the run stops|summary.json|wall.png" "$tmp/j.log" | head -5 | sed 's/^/   | /'
+    sed 's/^/   (j: /; s/$/)/' "$tmp/j.check"
+    [ "$(cat "$tmp/j.rc")" != 0 ] || fail "j: a full disk: exit 0"
+    grep -q "metrics.jsonl: cannot append a record: No space left on device (the disk holding .* has .* MiB free); the run stops" "$tmp/j.log" ||
+      fail "j: no message naming metrics.jsonl, the reason and the disk"
+    grep -q "whole lines in metrics.jsonl" "$tmp/j.check" || fail "j: the files left on the full disk: $(cat "$tmp/j.check")"
+  fi
+fi
 
 [ $failed = 0 ] && echo "run-cli: all cases passed"
 exit $failed
