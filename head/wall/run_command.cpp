@@ -244,6 +244,10 @@ class BatchRun {
   std::optional<int> prepare() {
     const std::string where = options_.wall_path.empty() ? "wall '" + wall_.name + "'" : options_.wall_path;
     if (auto s = check_transport_security(wall_, options_.insecure, where); !s) return fail(s.error().message, 2);
+    for (const std::string& w : port_warnings(wall_)) {
+      std::fprintf(stderr, "voltune-head run: %s\n", w.c_str());
+      events_.push_back(w);
+    }
     // Checked against the wall's data folders here, before any node is asked.
     auto spec = volume_spec_for_wall(wall_, script_.volume);
     if (!spec) return fail(spec.error().message, 2);

@@ -337,3 +337,24 @@ TEST_CASE("Node ids are topic-safe", "[common.wall]") {
   CHECK_FALSE(is_valid_node_id("a/b"));
   CHECK_FALSE(is_valid_node_id(std::string(65, 'a')));
 }
+
+TEST_CASE("Ports in the local port range are warned about, naming the range and the fix", "[common.wall]") {
+  WallConfig c = load("local-2x1.json");
+  const std::pair<std::uint16_t, std::uint16_t> range{32768, 60999};
+  CHECK(port_warnings(c, range).empty());  // 5570/5571
+  c.head.record_port = 40001;
+  const auto w = port_warnings(c, range);
+  REQUIRE(w.size() == 1);
+  CHECK_THAT(w[0], Catch::Contains("head.record_port 40001 lies in this machine's local port range 32768-60999") &&
+                       Catch::Contains("use ports below 32768 or above 60999"));
+  c.head.event_port = 60999;  // the range's edges are in it
+  CHECK(port_warnings(c, range).size() == 2);
+  CHECK(port_warnings(c, std::nullopt).empty());  // no range known: nothing to say
+  // Every shipped wall keeps both head ports below Debian's default range.
+  for (const auto& entry : std::filesystem::directory_iterator(std::filesystem::path(config_path("local-2x1.json")).parent_path())) {
+    auto wall = load_wall_config(entry.path().string());
+    if (!wall) continue;  // session scripts and views share the folder
+    INFO(entry.path().string());
+    CHECK(port_warnings(*wall, range).empty());
+  }
+}
