@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "common/strict_json.hpp"
+#include "common/volume_access.hpp"
 #include "common/volume_detail.hpp"
 #include "common/volume_io.hpp"
 
@@ -90,6 +91,8 @@ Result<RawLayout> read_sidecar(const std::string& path) {
                       "' has no layout: pass --raw-dims and --raw-type, or write the sidecar '" +
                       sidecar + "' ({\"dims\":[W,H,D], \"type\":\"uint16\"})");
   }
+  // Inside the data folders too (a sidecar may be a link to anywhere).
+  if (auto s = check_volume_file(sidecar); !s) return s.error();
   // A sidecar is a few lines; 1 MiB is generous.
   auto j = read_json_file(sidecar, JsonLimits{std::size_t{1} << 20, 16});
   if (!j) return make_error("sidecar " + j.error().message);

@@ -274,6 +274,11 @@ Status RecordWriter::append_json(const json& record) {
   return ok_status();
 }
 
+void remove_if_empty(const std::string& path) {
+  std::error_code ec;
+  if (fs::is_regular_file(path, ec) && fs::file_size(path, ec) == 0 && !ec) fs::remove(path, ec);
+}
+
 Result<ReadRecords> read_records(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return io_error(path, "cannot open the records");

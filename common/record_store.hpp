@@ -30,6 +30,10 @@ class RecordWriter {
   std::string path_;
 };
 
+// Removes `path` if it is an empty file (a run that ended before its first
+// record must not leave a file that makes the next run there need --overwrite).
+void remove_if_empty(const std::string& path);
+
 struct ReadRecords {
   std::vector<MetricRecord> records;
   std::vector<std::string> skipped;  // "FILE:LINE: why" for each line that did not parse

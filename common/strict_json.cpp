@@ -202,7 +202,9 @@ Result<json> parse_json_text(std::string_view text, const std::string& source, c
 
 bool path_missing(const std::string& path) {
   std::error_code ec;
-  return std::filesystem::status(path, ec).type() == std::filesystem::file_type::not_found;
+  if (std::filesystem::status(path, ec).type() == std::filesystem::file_type::not_found) return true;
+  // A name no file can have (FILE.json#<a long preset name>) is missing too.
+  return ec == std::errc::filename_too_long || ec == std::errc::not_a_directory;
 }
 
 Result<json> read_json_file(const std::string& path, const JsonLimits& limits) {

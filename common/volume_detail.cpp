@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "common/regular_file.hpp"
+#include "common/volume_access.hpp"
 
 namespace voltune::detail {
 
@@ -67,6 +68,9 @@ std::optional<std::uint64_t> checked_mul(std::uint64_t a, std::uint64_t b) {
 }
 
 Result<FilePtr> open_file(const std::string& path) {
+  // Inside the wall's data folders (while a VolumeFileScope holds), checked
+  // before the open: a file outside is never touched.
+  if (auto s = check_volume_file(path); !s) return s.error();
   // Never blocks: a FIFO, device or directory is refused on the open descriptor.
   auto file = open_regular_file(path);
   if (!file) return file.error();

@@ -15,6 +15,7 @@
 
 #include "common/image_quality.hpp"
 #include "common/net/curve.hpp"
+#include "common/volume_access.hpp"
 #include "common/volume_io.hpp"
 #include "display/frame_record.hpp"
 #include "common/gpu/presenter.hpp"
@@ -420,6 +421,8 @@ Status DisplayDaemon::load_volume_for(const std::string& spec) {
     if (delay_ms > 0) std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms));
     try {
       // A procedural spec never names a file, even if one of that name exists.
+      // Every file the header names is checked against the data folders too.
+      const VolumeFileScope scope(options_.wall.data_dirs);
       auto volume = is_procedural_spec(spec) ? make_procedural_volume(spec) : load_volume(spec);
       if (!volume) return volume.error();
       if (auto s = caster_->set_volume(*volume); !s) return s.error();

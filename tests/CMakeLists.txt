@@ -146,7 +146,7 @@ set_tests_properties(wall.port-range PROPERTIES TIMEOUT 240 LABELS wall SKIP_RET
 set(voltune_probe_sources
   common/base64.cpp common/camera.cpp common/jet_volume.cpp common/metaimage_loader.cpp common/nrrd_loader.cpp
   common/procedural_volumes.cpp common/raw_loader.cpp common/render_params.cpp common/strict_json.cpp
-  common/text_values.cpp common/transfer_function.cpp common/paraview_tf.cpp common/volume.cpp common/volume_detail.cpp common/regular_file.cpp
+  common/text_values.cpp common/transfer_function.cpp common/paraview_tf.cpp common/volume.cpp common/volume_detail.cpp common/regular_file.cpp common/volume_access.cpp
   common/volume_io.cpp common/vti_loader.cpp common/wall_config.cpp head/wall/session_script.cpp
   head/study/sweep_views.cpp)
 list(TRANSFORM voltune_probe_sources PREPEND "${PROJECT_SOURCE_DIR}/")

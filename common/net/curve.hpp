@@ -7,6 +7,7 @@
 #include <atomic>
 #include <map>
 #include <string>
+#include <mutex>
 #include <thread>
 #include <utility>
 
@@ -41,6 +42,8 @@ class ZapHandler {
   ZapHandler(const ZapHandler&) = delete;
   ZapHandler& operator=(const ZapHandler&) = delete;
   std::uint64_t refused() const { return refused_.load(); }
+  // "from 127.0.0.1 with key rX3c…" of the last refused handshake ("" before any).
+  std::string last_refusal() const;
 
  private:
   void serve();
@@ -48,6 +51,8 @@ class ZapHandler {
   std::map<std::string, std::string> allowed_;
   std::atomic<bool> stop_{false};
   std::atomic<std::uint64_t> refused_{0};
+  mutable std::mutex last_mutex_;
+  std::string last_refusal_;
   std::thread thread_;
 };
 

@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "common/transfer_function.hpp"
+#include "common/volume_access.hpp"
 #include "common/volume_io.hpp"
 #include "common/gpu/window.hpp"
 #include "common/gpu/check.hpp"
@@ -230,7 +231,10 @@ int run_gui_command(const GuiOptions& o) {
   Box box;
   Histogram histogram;
   {
-    auto volume = load_volume(volume_spec);
+    auto volume = [&] {
+      const VolumeFileScope scope(wall->data_dirs);  // the files its header names too
+      return load_volume(volume_spec);
+    }();
     if (!volume) {
       std::cerr << "voltune-head gui: --volume: " << volume.error().message << "\n";
       return 2;

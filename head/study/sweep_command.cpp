@@ -117,6 +117,8 @@ int run_sweep_command(const SweepCommandOptions& o) {
   };
   auto wall = load_wall_config(o.wall);
   if (!wall) return bad("--wall: " + wall.error().message);
+  // Bad input (exit 2) before anything is written or started.
+  if (auto s = check_transport_security(*wall, o.insecure, o.wall); !s) return bad(s.error().message);
   auto views = load_views_config(o.views);
   if (!views) return bad("--views: " + views.error().message);
   if (o.frames) views->frames_per_setting = *o.frames;
@@ -234,6 +236,19 @@ int run_sweep_command(const SweepCommandOptions& o) {
     return 1;
   }
   const Indexed have = index_frames(*plan, *after);
+  // Frames rendered that match none of the views (another volume string, a
+  // camera of another box) would make an empty table: that is an error.
+  const std::size_t matched = have.frames_total - have.frames_foreign;
+  if (have.frames_total > 0 && matched == 0) {
+    std::string seen;
+    for (const auto& r : *after) {
+      if (seen.find("'" + r.volume + "'") == std::string::npos && seen.size() < 400) seen += (seen.empty() ? "'" : ", '") + r.volume + "'";
+    }
+    std::cerr << "voltune-head sweep: none of the " << have.frames_total << " wall frames in " << jsonl
+              << " is of this views file's scene (volume '" << plan->config.volume << "'); the records name " << seen
+              << ": a views file of another scene, or records of another sweep in this --out\n";
+    return 1;
+  }
   const Table table = make_table(*plan, have);
   const std::string md = table_markdown(*plan, table);
   if (auto s = write_table_csv(o.out_dir + "/sweep.csv", *plan, table); !s) {

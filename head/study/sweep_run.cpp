@@ -24,7 +24,11 @@ Result<std::unique_ptr<WallRun>> WallRun::start(const WallConfig& wall, const Wa
     if (!options.reference_cache.empty()) lo.extra_args = {"--reference-cache", options.reference_cache};
     if (options.insecure) lo.extra_args.push_back("--insecure");
     auto daemons = LocalWall::start(options.wall_path, wall, lo);
-    if (!daemons) return daemons.error();
+    if (!daemons) {
+      run->writer_.reset();
+      remove_if_empty(jsonl);
+      return daemons.error();
+    }
     run->local_ = std::move(daemons).value();
     run->log_("started " + std::to_string(wall.nodes.size()) + " display daemons of " + wall.name + " here (logs in " +
               options.log_dir + ")");
@@ -37,7 +41,11 @@ Result<std::unique_ptr<WallRun>> WallRun::start(const WallConfig& wall, const Wa
   };
   sinks.log = [self](const std::string& node, const std::string& event) { self->log_(node + ": " + event); };
   auto session = WallSession::open(wall, sinks, {options.insecure});
-  if (!session) return session.error();
+  if (!session) {  // e.g. another head holds the ports
+    run->writer_.reset();
+    remove_if_empty(jsonl);
+    return session.error();
+  }
   run->session_ = std::move(session).value();
   run->measurer_ = std::make_unique<WallMeasurer>(*run->session_, std::move(scene));
   // No state yet: the first measurement publishes the scene, so the frame

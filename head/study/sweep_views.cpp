@@ -1,12 +1,14 @@
 #include "head/study/sweep_views.hpp"
 
 #include <algorithm>
+#include <filesystem>
 
 #include <nlohmann/json.hpp>
 
 #include "common/strict_json.hpp"
 #include "common/text_values.hpp"
 #include "common/volume_io.hpp"
+#include "common/wall_config.hpp"
 
 namespace voltune::sweep {
 
@@ -109,7 +111,19 @@ Result<ViewsConfig> load_views_config(const std::string& path) {
   if (path_missing(path)) return make_error("cannot open views file '" + path + "': no such file");
   auto j = read_json_file(path);  // directories, duplicate keys, deep nesting: errors
   if (!j) return j.error();
-  return views_config_from_json(*j, path);
+  auto c = views_config_from_json(*j, path);
+  if (!c) return c.error();
+  // A volume file is named relative to the views file (as a wall file's
+  // data_dirs are), and kept in the one form the records carry: absolute,
+  // normalised. So the shipped views work from any folder, and a sweep's
+  // records match its views.
+  if (!is_procedural_spec(c->volume)) {
+    std::filesystem::path v(c->volume);
+    std::error_code ec;
+    if (v.is_relative()) v = std::filesystem::absolute(std::filesystem::path(path), ec).parent_path() / v;
+    c->volume = v.lexically_normal().string();
+  }
+  return c;
 }
 
 Result<Box> volume_box(const std::string& spec) {

@@ -66,6 +66,7 @@ int run_tune_command(const TuneCommandOptions& o) {
   };
   auto wall = load_wall_config(o.wall);
   if (!wall) return bad("--wall: " + wall.error().message);
+  if (auto s = check_transport_security(*wall, o.insecure, o.wall); !s) return bad(s.error().message);
   auto views = sweep::load_views_config(o.views);
   if (!views) return bad("--views: " + views.error().message);
   if (o.frames) views->frames_per_setting = *o.frames;

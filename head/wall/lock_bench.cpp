@@ -27,6 +27,10 @@ int run_lock_bench(const LockBenchOptions& o) {
     std::cerr << "voltune-head bench-lock: " << wall.error().message << "\n";
     return 2;
   }
+  if (auto s = check_transport_security(*wall, o.insecure, o.wall); !s) {
+    std::cerr << "voltune-head bench-lock: " << s.error().message << "\n";
+    return 2;
+  }
   auto opened = WallSession::open(*wall, {}, {o.insecure});
   if (!opened) {
     std::cerr << "voltune-head bench-lock: " << opened.error().message << "\n";

@@ -17,6 +17,7 @@
 #include "common/image.hpp"
 #include "common/record_store.hpp"
 #include "common/statistics.hpp"
+#include "common/volume_access.hpp"
 #include "common/volume_io.hpp"
 #include "head/pcp/overlay_geometry.hpp"
 #include "head/wall/local_wall.hpp"
@@ -252,7 +253,11 @@ class BatchRun {
     auto spec = volume_spec_for_wall(wall_, script_.volume);
     if (!spec) return fail(spec.error().message, 2);
     script_.volume = *spec;
-    auto volume = load_volume(script_.volume);
+    // Every file the volume's header names must lie in the data folders too.
+    auto volume = [&] {
+      const VolumeFileScope scope(wall_.data_dirs);
+      return load_volume(script_.volume);
+    }();
     if (!volume) return fail(volume.error().message, 2);
     box_ = centred_box(volume->extent());  // only its box is needed here
     if (auto s = prepare_out_dir(options_.out_dir, options_.overwrite); !s) return fail(s.error().message, 2);
@@ -352,7 +357,10 @@ class BatchRun {
       lo.log_dir = options_.out_dir + "/logs";
       if (options_.insecure) lo.extra_args.push_back("--insecure");
       auto started = LocalWall::start(options_.wall_path, wall_, lo);
-      if (!started) return fail(started.error().message, 1);
+      if (!started) {
+        remove_if_empty(options_.out_dir + "/metrics.jsonl");
+        return fail(started.error().message, 1);
+      }
       local_ = std::move(started).value();
       std::fprintf(stderr, "[voltune-head] started %zu display daemons here (logs in %s)\n", wall_.nodes.size(),
                    lo.log_dir.c_str());
@@ -387,7 +395,10 @@ class BatchRun {
       if (++events_logged_ <= 1000) events_.push_back(node + ": " + event);
     };
     auto opened = WallSession::open(wall_, sinks, {options_.insecure});
-    if (!opened) return fail(opened.error().message, 1);
+    if (!opened) {  // e.g. another head holds the ports
+      remove_if_empty(options_.out_dir + "/metrics.jsonl");
+      return fail(opened.error().message, 1);
+    }
     session_ = std::move(opened).value();
     return std::nullopt;
   }

@@ -81,7 +81,12 @@ WallSession::WallSession(const WallConfig& wall, SessionSinks sinks)
       records_(context_, zmq::socket_type::router),
       trace_(std::getenv("VOLTUNE_TRACE") != nullptr) {
   events_.set(zmq::sockopt::linger, 500);
-  events_.set(zmq::sockopt::sndhwm, 100000);
+  // Per subscriber: a daemon in the frame lock is never more than a few
+  // frames and state broadcasts behind, while a subscriber that never reads
+  // (anyone may subscribe without CURVE) would otherwise hold up to the bound
+  // of the head's memory. Past it, ZeroMQ drops that subscriber's messages;
+  // a daemon sees the gap in seq, and the state broadcast heals it.
+  events_.set(zmq::sockopt::sndhwm, 1000);
   records_.set(zmq::sockopt::linger, 0);
   records_.set(zmq::sockopt::rcvhwm, 100000);
   // Daemons name their connection (a random routing id of their own). No
@@ -138,6 +143,13 @@ std::vector<std::string> WallSession::join_problems() const {
       out.push_back(n.id + ": lost (" + std::to_string(n.times_lost) + " times), silent for " +
                     std::to_string(static_cast<long>(ms_between(n.last_seen, Clock::now()))) + " ms");
     }
+  }
+  // A daemon with keys this wall does not list never gets past the handshake:
+  // it would show only as "never heard" without this.
+  if (zap_ && zap_->refused() > 0) {
+    out.push_back(std::to_string(zap_->refused()) + " CURVE handshake(s) refused for a key the wall does not list, "
+                  "the last " + zap_->last_refusal() +
+                  ": a daemon started with another wall file's keys (or no keys), or a stranger");
   }
   return out;
 }
@@ -529,8 +541,13 @@ void WallSession::receive_one(std::vector<zmq::message_t>& parts) {
       // of another version simply never gets into the lock, since none of
       // its heartbeats parse.
       node->mismatched = true;
-      publish(node->id, protocol::ErrorReport{node->id, protocol::version_mismatch_text(
-                                                            e.peer_version, "node '" + node->id + "'", "head")});
+      // Once a second at most: forged messages must not make the head flood
+      // the node's topic (nor the daemon's log).
+      if (Clock::now() - node->last_mismatch_report >= milliseconds(1000)) {
+        node->last_mismatch_report = Clock::now();
+        publish(node->id, protocol::ErrorReport{node->id, protocol::version_mismatch_text(
+                                                              e.peer_version, "node '" + node->id + "'", "head")});
+      }
     }
     return;
   }

@@ -42,6 +42,7 @@ struct NodeState {
   // When a message naming it was last refused or failed to parse: a record
   // that never arrives after that is not waited for (drain_records).
   std::chrono::steady_clock::time_point last_refused{};
+  std::chrono::steady_clock::time_point last_mismatch_report{};  // the last version-mismatch error published
   std::uint64_t times_lost = 0;
   std::uint64_t rejoined = 0;
   std::chrono::steady_clock::time_point last_seen{};     // last message accepted from it

@@ -324,6 +324,13 @@ TEST_CASE("ParaView presets pick by name with FILE.json#Name", "[common.tf][para
   const auto missing = load_transfer_function((test_dir() / "nope.json#x").string());
   REQUIRE_FALSE(missing.ok());
   CHECK_THAT(missing.error().message, Catch::Contains("nope.json#x") && Catch::Contains("neither a readable file"));
+  // A preset name longer than any file name (NAME_MAX 255) is still a name.
+  const std::string long_name(300, 'L');
+  const auto long_file = write("long.json", R"([{"Name": ")" + long_name + R"(", "RGBPoints": [0, 1, 0, 0, 1, 1, 0, 0]}])");
+  const auto picked = load_transfer_function(long_file + "#" + long_name);
+  INFO((picked ? "" : picked.error().message));
+  REQUIRE(picked.ok());
+  CHECK(picked->name == long_name);
 }
 
 TEST_CASE("ParaView export and import round trip", "[common.tf][paraview]") {

@@ -1,8 +1,12 @@
 #include <catch2/catch.hpp>
 
+#include <sys/stat.h>
+#include <unistd.h>
 #include <zmq.hpp>
 
 #include <chrono>
+#include <filesystem>
+#include <fstream>
 #include <map>
 #include <set>
 #include <thread>
@@ -238,6 +242,14 @@ TEST_CASE("With CURVE keys, only the wall's nodes reach the head and only the he
   for (int f = 0; f < 2; ++f) CHECK(session->run_frame().done.size() == 2);
   session->pump(milliseconds(500));
   CHECK(session->refused_connections() >= 1);  // the stranger's key was refused
+  // ... and said where a user looks when a node never joins.
+  bool told = false;
+  for (const auto& p : session->join_problems()) {
+    told = told || (p.find("CURVE handshake(s) refused for a key the wall does not list, the last from") !=
+                        std::string::npos &&
+                    p.find(std::string(pub).substr(0, 8)) != std::string::npos);
+  }
+  CHECK(told);
   CHECK(session->nodes()[0].last_frame_done == 2);  // the forged frame 99 never arrived
   CHECK(session->nodes()[0].rejected.rejected() == 0);
   CHECK(session->drain_records(2, milliseconds(10'000)).empty());
@@ -265,4 +277,42 @@ TEST_CASE("A frame that takes longer than node_lost_ms does not cost the node it
   CHECK(slow.done.size() == 2);
   CHECK(session->nodes()[0].times_lost == 0);
   CHECK(session->nodes()[1].times_lost == 0);
+}
+
+TEST_CASE("CURVE secret key files: only this user's, 0600 or 0400, small, regular", "[wall][curve]") {
+  const std::string dir = (std::filesystem::temp_directory_path() / ("voltune-keys-" + std::to_string(getpid()))).string();
+  std::filesystem::create_directories(dir);
+  const auto [pub, sec] = net::generate_keypair();
+  const std::string key = dir + "/k.secret";
+  REQUIRE(net::write_secret_key(key, sec).ok());
+  struct stat st {};
+  REQUIRE(stat(key.c_str(), &st) == 0);
+  CHECK((st.st_mode & 0777) == 0600);  // written so from the first byte
+  auto read = net::read_secret_key(key);
+  REQUIRE(read.ok());
+  CHECK(*read == sec);
+  chmod(key.c_str(), 0400);
+  CHECK(net::read_secret_key(key).ok());
+  for (const mode_t mode : {0644, 0666, 0640, 0604}) {
+    chmod(key.c_str(), mode);
+    auto r = net::read_secret_key(key);
+    INFO(std::oct << mode);
+    REQUIRE_FALSE(r.ok());
+    CHECK_THAT(r.error().message, Catch::Contains("others may read or change it") && Catch::Contains("chmod 600"));
+  }
+  chmod(key.c_str(), 0600);
+  // /dev/zero, a FIFO, a large file: refused without reading them whole.
+  for (const std::string& bad : {std::string("/dev/zero"), dir + "/fifo", dir + "/big"}) {
+    if (bad.ends_with("fifo")) REQUIRE(mkfifo(bad.c_str(), 0600) == 0);
+    if (bad.ends_with("big")) {
+      std::ofstream(bad) << std::string(1 << 20, 'A');
+      chmod(bad.c_str(), 0600);
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    auto r = net::read_secret_key(bad);
+    CHECK_FALSE(r.ok());
+    CHECK(std::chrono::steady_clock::now() - t0 < std::chrono::seconds(1));
+    INFO(bad << ": " << (r ? "" : r.error().message));
+  }
+  std::filesystem::remove_all(dir);
 }

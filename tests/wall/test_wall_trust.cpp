@@ -5,6 +5,8 @@
 // about frames it was not asked, is refused and counted.
 #include <catch2/catch.hpp>
 
+#include <signal.h>
+
 #include <atomic>
 #include <chrono>
 #include <filesystem>
@@ -493,4 +495,53 @@ TEST_CASE("A record refused after its frame_done is not waited for: drain_record
   late.join();
   CHECK(seconds_since(t1) >= 0.6);
   CHECK(still.size() == 1);  // only the refused one of the first frame
+}
+
+TEST_CASE("A lost node's name stays its own: an impostor's hello is refused, the real daemon is back after SIGCONT",
+          "[wall][trust]") {
+  TestWall w(2, 64, 48, 8, /*curve=*/false, /*node_lost_ms=*/1500);
+  w.start_daemons();
+  auto session = w.open_session();
+  const protocol::State state = demo_state("sphere:24", 20, 10, w.wall);
+  REQUIRE(session->set_state(state).ok());
+  REQUIRE(session->wait_for_nodes(kJoin));
+  REQUIRE(session->run_frame().done.size() == 2);
+  const std::string device = session->nodes()[1].device;
+  const pid_t pid = w.daemons->pids()[1];
+  ::kill(pid, SIGSTOP);  // silent past node_lost_ms: lost
+  const auto stopped = Clock::now();
+  while (session->nodes()[1].live && seconds_since(stopped) < 10) session->pump(milliseconds(100));
+  REQUIRE_FALSE(session->nodes()[1].live);
+
+  // Any program now claims the name: hellos, heartbeats, answers to every frame.
+  FakeNode impostor(w.wall, "n1");
+  std::uint64_t forged = 0;
+  for (int f = 0; f < 6; ++f) {
+    impostor.send(protocol::Hello{"n1", 666, "IMPOSTOR", protocol::kProtocolVersion, {"counters"}, protocol::new_token()});
+    const std::uint64_t id = session->request_frame();
+    impostor.send(protocol::Heartbeat{"n1", session->session_id(), session->state().state_seq, 0});
+    impostor.send(protocol::FrameDone{"n1", session->session_id(), id, session->state().state_seq, 1.0});
+    MetricRecord r = record_for("n1", id, state, tile_view(w.wall, 1));
+    r.device = "IMPOSTOR";
+    impostor.send(protocol::Record{"n1", session->session_id(), id, r});
+    ++forged;
+    std::optional<FrameOutcome> out;
+    while (!(out = session->poll_frame(milliseconds(100)))) {}
+    CHECK(out->done == std::vector<std::string>{"n0"});
+  }
+  CHECK_FALSE(session->nodes()[1].live);
+  CHECK(session->nodes()[1].device == device);  // not renamed
+  CHECK(session->nodes()[1].rejected.foreign >= forged);
+
+  // The real daemon wakes: back within 2 heartbeats (plus the time to notice).
+  ::kill(pid, SIGCONT);
+  const auto woke = Clock::now();
+  REQUIRE(session->wait_for_nodes(milliseconds(10'000)));
+  const double back = seconds_since(woke);
+  WARN("the real daemon was back " << back << " s after SIGCONT (heartbeat " << w.wall.timeouts.heartbeat_ms << " ms)");
+  CHECK(back <= 2.0 * w.wall.timeouts.heartbeat_ms / 1000.0 + 0.5);
+  const FrameOutcome after = session->run_frame();
+  CHECK(after.done.size() == 2);
+  CHECK(session->drain_records(after.frame_id, milliseconds(10'000)).empty());
+  CHECK(session->nodes()[1].device == device);
 }
