@@ -217,3 +217,9 @@ list(JOIN voltune_head_links "," voltune_head_links)
 add_test(NAME arch.head-binary COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/arch/check_head_binary.sh"
          $<TARGET_FILE:voltune-head> $<TARGET_FILE:voltune_display> "${voltune_head_links}")
 set_tests_properties(arch.includes arch.includes-self-test arch.head-binary PROPERTIES TIMEOUT 30 LABELS arch)
+
+# catch_discover_tests splits a test name at ';' into two tests that match
+# nothing: the name must say it another way.
+add_test(NAME arch.test-names COMMAND bash -c
+         "! grep -rnE 'TEST_CASE\\(\"[^\"]*;' '${CMAKE_CURRENT_SOURCE_DIR}' --include=*.cpp")
+set_tests_properties(arch.test-names PROPERTIES LABELS arch)

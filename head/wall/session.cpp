@@ -83,10 +83,12 @@ WallSession::WallSession(const WallConfig& wall, SessionSinks sinks)
   events_.set(zmq::sockopt::linger, 500);
   // Per subscriber: a daemon in the frame lock is never more than a few
   // frames and state broadcasts behind, while a subscriber that never reads
-  // (anyone may subscribe without CURVE) would otherwise hold up to the bound
-  // of the head's memory. Past it, ZeroMQ drops that subscriber's messages;
-  // a daemon sees the gap in seq, and the state broadcast heals it.
-  events_.set(zmq::sockopt::sndhwm, 1000);
+  // (anyone may subscribe without CURVE) would otherwise hold head memory
+  // without bound. Past 256 messages (and a 256 KiB kernel buffer) ZeroMQ
+  // drops that subscriber's messages; a daemon sees the gap in seq, and the
+  // state broadcast heals it.
+  events_.set(zmq::sockopt::sndhwm, 256);
+  events_.set(zmq::sockopt::sndbuf, 256 * 1024);
   records_.set(zmq::sockopt::linger, 0);
   records_.set(zmq::sockopt::rcvhwm, 100000);
   // Daemons name their connection (a random routing id of their own). No

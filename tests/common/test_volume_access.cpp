@@ -100,7 +100,7 @@ TEST_CASE("Detached data files outside the data folders are refused by every pat
   CHECK_THAT(raw.error().message, Catch::Contains("no readable file of that name inside the wall's data folders"));
 }
 
-TEST_CASE("Inside the data folders detached files load; with no scope any file does", "[common.access]") {
+TEST_CASE("Inside the data folders detached files load, and with no scope any file does", "[common.access]") {
   Folders f;
   {
     const VolumeFileScope scope({f.data.string()});

@@ -21,24 +21,24 @@ gui_test_setup gui.tf_editor "$src"
 # preview (a loaded machine makes one) is not the volume the check looks for.
 cat > "$work/script.json" <<JSON
 [{"frame": 0, "params": {"sampleDist": 1.0, "imageFactor": 2}, "history": 40, "node_bands": false},
- {"frame": 2, "export_csv": "$work/out/before.csv"},
- {"frame": 3, "tf_point": {"add": [0.45, 1.0, 0.0, 0.0, 0.9]}},
- {"frame": 3, "tf_point": {"move": [3, 0.47, 0.8]}},
- {"frame": 3, "tf_point": {"move": [3, 0.5, 0.7]}},
- {"frame": 4, "tf_point": {"colour": [4, 0.0, 1.0, 0.0]}},
- {"frame": 4, "tf_point": {"delete": 1}},
- {"frame": 5, "tf_undo": 2},
- {"frame": 5, "tf_redo": 1},
- {"frame": 6, "tf_point": {"move": [2, 0.35, 0.4]}, "export_tf": "$work/out/mid.json"},
- {"frame": 7, "tf_points": [[0.0, 1.0, 1.0, 1.0, 0.0], [1.0, 1.0, 1.0, 1.0, 0.0]]},
- {"frame": 8, "export_tf": "$work/out/final.json", "export_tf_paraview": "$work/out/final-paraview.json"},
- {"frame": 11, "export_csv": "$work/out/after.csv"}]
+ {"frame": 4, "export_csv": "$work/out/before.csv"},
+ {"frame": 5, "tf_point": {"add": [0.45, 1.0, 0.0, 0.0, 0.9]}},
+ {"frame": 5, "tf_point": {"move": [3, 0.47, 0.8]}},
+ {"frame": 5, "tf_point": {"move": [3, 0.5, 0.7]}},
+ {"frame": 6, "tf_point": {"colour": [4, 0.0, 1.0, 0.0]}},
+ {"frame": 6, "tf_point": {"delete": 1}},
+ {"frame": 7, "tf_undo": 2},
+ {"frame": 7, "tf_redo": 1},
+ {"frame": 8, "tf_point": {"move": [2, 0.35, 0.4]}, "export_tf": "$work/out/mid.json"},
+ {"frame": 9, "tf_points": [[0.0, 1.0, 1.0, 1.0, 0.0], [1.0, 1.0, 1.0, 1.0, 0.0]]},
+ {"frame": 10, "export_tf": "$work/out/final.json", "export_tf_paraview": "$work/out/final-paraview.json"},
+ {"frame": 13, "export_csv": "$work/out/after.csv"}]
 JSON
 
 start=$(date +%s)
 VOLTUNE_DISPLAY="$display_bin" timeout 170 xvfb-run -a -s "-screen 0 1600x900x24" \
   "$head_bin" gui --demo --wall "$work/wall.json" --volume jet:180x80x80 --size 1280x720 \
-  --script "$work/script.json" --frames 12 --screenshot "$work/gui.png" --out "$work/out" \
+  --script "$work/script.json" --frames 14 --screenshot "$work/gui.png" --out "$work/out" \
   --bookmarks "$work/out/bookmarks.json" --stats "$work/out/stats.json" --validate \
   --join-timeout 90 --timeout 160 2> >(tee "$work/gui.err" >&2)
 echo "gui.tf_editor: the GUI ran $(( $(date +%s) - start )) s"

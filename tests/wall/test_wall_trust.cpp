@@ -6,6 +6,10 @@
 #include <catch2/catch.hpp>
 
 #include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <zmq.hpp>
 
 #include <atomic>
 #include <chrono>
@@ -544,4 +548,69 @@ TEST_CASE("A lost node's name stays its own: an impostor's hello is refused, the
   CHECK(after.done.size() == 2);
   CHECK(session->drain_records(after.frame_id, milliseconds(10'000)).empty());
   CHECK(session->nodes()[1].device == device);
+}
+
+namespace {
+long rss_kib() {
+  std::ifstream status("/proc/self/status");
+  for (std::string line; std::getline(status, line);) {
+    if (line.rfind("VmRSS:", 0) == 0) return std::stol(line.substr(6));
+  }
+  return -1;
+}
+}  // namespace
+
+TEST_CASE("50 subscribers that never read do not grow the head's memory over 3000 frames", "[wall][trust]") {
+  TestWall w(2, 16, 12, 2);
+  w.start_daemons();
+  // Sinks that keep nothing (the fixture's keep every record, which would be
+  // the growth measured here).
+  std::uint64_t records = 0;
+  SessionSinks sinks;
+  sinks.record = [&records](const MetricRecord&) { ++records; };
+  auto opened = WallSession::open(w.wall, sinks);
+  REQUIRE(opened.ok());
+  auto session = std::move(opened).value();
+  REQUIRE(session->set_state(demo_state("sphere:8", 20, 10, w.wall)).ok());
+  REQUIRE(session->wait_for_nodes(kJoin));
+  // The stalled subscribers live in a child process, so that their own
+  // buffers are not counted as the head's.
+  int ready[2];
+  REQUIRE(pipe(ready) == 0);
+  const pid_t child = fork();
+  REQUIRE(child >= 0);
+  if (child == 0) {
+    zmq::context_t ctx;
+    std::vector<zmq::socket_t> subs;
+    for (int i = 0; i < 50; ++i) {
+      subs.emplace_back(ctx, zmq::socket_type::sub);
+      // As little buffered on this side as can be: what is not taken waits in the head.
+      subs.back().set(zmq::sockopt::rcvhwm, 1);
+      subs.back().set(zmq::sockopt::rcvbuf, 4096);
+      subs.back().set(zmq::sockopt::subscribe, "");
+      subs.back().connect("tcp://127.0.0.1:" + std::to_string(w.wall.head.event_port));
+    }
+    const char c = 'r';
+    (void)!write(ready[1], &c, 1);
+    pause();  // never reads
+    _exit(0);
+  }
+  char c = 0;
+  REQUIRE(read(ready[0], &c, 1) == 1);
+  session->pump(milliseconds(500));  // every subscription is live
+  long at_1000 = 0;
+  protocol::State flying = session->state();
+  for (int f = 1; f <= 3000; ++f) {
+    flying.camera = orbit_camera(Box{}, 0.1 * f, 10, 3.0);  // a new state every frame, as when flying
+    REQUIRE(session->set_state(flying).ok());
+    REQUIRE(session->run_frame().done.size() == 2);
+    if (f == 1000) at_1000 = rss_kib();
+  }
+  const long at_3000 = rss_kib();
+  ::kill(child, SIGKILL);
+  waitpid(child, nullptr, 0);
+  WARN("head RSS with 50 stalled subscribers: " << at_1000 << " KiB at frame 1000, " << at_3000 << " KiB at frame 3000");
+  CHECK(static_cast<double>(at_3000) <= 1.05 * static_cast<double>(at_1000));
+  CHECK(session->drain_records(3000, milliseconds(10'000)).empty());
+  CHECK(records == 6000);
 }
