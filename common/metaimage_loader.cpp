@@ -13,6 +13,7 @@
 #include <zlib.h>
 
 #include "common/volume_detail.hpp"
+#include "common/volume_access.hpp"
 #include "common/volume_io.hpp"
 
 namespace voltune {
@@ -360,6 +361,7 @@ Result<Volume> load_metaimage(const std::string& path) {
   auto count = detail::checked_voxel_count(layout->dims, path);
   if (!count) return count.error();
   const std::size_t element = detail::source_type_size(layout->type);
+  if (auto s = check_volume_bytes(std::uint64_t{*count} * element, path); !s) return s.error();
   auto bytes = read_data(*layout, *header, *count * element, path);
   if (!bytes) return bytes.error();
   if (detail::needs_swap(layout->big_endian)) detail::swap_bytes(bytes->data(), *count, element);

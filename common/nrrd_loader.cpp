@@ -23,6 +23,7 @@
 #include <teem/nrrd.h>
 
 #include "common/volume_detail.hpp"
+#include "common/volume_access.hpp"
 #include "common/volume_io.hpp"
 
 namespace voltune {
@@ -329,6 +330,7 @@ Result<HeaderFacts> check_header(const std::string& path) {
     bytes = *product;
   }
   const std::uint64_t needed = bytes;
+  if (auto s = check_volume_bytes(needed, path); !s) return s.error();
 
   const int encoding = airEnumVal(nrrdEncodingType, field("encoding")->c_str());
   if (encoding == nrrdEncodingTypeUnknown) return fail("unknown encoding '" + *field("encoding") + "'");

@@ -126,6 +126,7 @@ Result<Volume> load_raw(const std::string& path, const RawOptions& raw) {
   if (!count) return count.error();
   const std::size_t element = detail::source_type_size(layout->type);
   const std::size_t expected = *count * element;  // checked_voxel_count leaves room for 4 bytes a voxel
+  if (auto s = check_volume_bytes(expected, path); !s) return s.error();
   // The layout must describe the file exactly, and that is checked before
   // allocating: a 1-byte file with huge dims is refused at once.
   if (*size > expected) {

@@ -14,6 +14,7 @@ namespace {
 // thread), the head loads before it talks to the wall.
 std::mutex g_mutex;
 std::optional<std::vector<std::string>> g_dirs;  // canonical, without a trailing '/'
+std::uint64_t g_max_bytes = 0;                   // 0: none
 
 std::string canonical_dir(const std::string& d) {
   std::error_code ec;
@@ -24,17 +25,28 @@ std::string canonical_dir(const std::string& d) {
 
 }  // namespace
 
-VolumeFileScope::VolumeFileScope(const std::vector<std::string>& dirs) {
+VolumeFileScope::VolumeFileScope(const std::vector<std::string>& dirs, std::uint64_t max_bytes) {
   std::vector<std::string> canon;
   for (const auto& d : dirs) canon.push_back(canonical_dir(d));
   std::lock_guard lock(g_mutex);
   previous_ = std::move(g_dirs);
+  previous_max_ = g_max_bytes;
   g_dirs = std::move(canon);
+  g_max_bytes = max_bytes;
 }
 
 VolumeFileScope::~VolumeFileScope() {
   std::lock_guard lock(g_mutex);
   g_dirs = std::move(previous_);
+  g_max_bytes = previous_max_;
+}
+
+Status check_volume_bytes(std::uint64_t bytes, const std::string& what) {
+  std::lock_guard lock(g_mutex);
+  if (g_max_bytes == 0 || bytes <= g_max_bytes) return ok_status();
+  const auto mib = [](std::uint64_t b) { return std::to_string((b + (1u << 20) - 1) >> 20) + " MiB"; };
+  return make_error("'" + what + "': the volume needs " + mib(bytes) + ", more than this wall allows a node (" +
+                    mib(g_max_bytes) + ": limits.max_volume_mb in the wall file, default half the memory)");
 }
 
 Status check_volume_file(const std::string& path) {

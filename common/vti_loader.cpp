@@ -27,6 +27,7 @@
 
 #include "common/base64.hpp"
 #include "common/volume_detail.hpp"
+#include "common/volume_access.hpp"
 #include "common/volume_io.hpp"
 
 namespace voltune {
@@ -675,6 +676,7 @@ Result<Volume> load_vti(const std::string& path, const VtiOptions& options) {
   if (!count) return count.error();
   // checked_voxel_count keeps count * 4 in size_t; 8-byte types need twice that.
   if (!detail::checked_mul(*count, type->size)) return fail("the extent's byte count overflows");
+  if (auto s = check_volume_bytes(std::uint64_t{*count} * type->size, path); !s) return s.error();
   const std::uint64_t values = *count;
 
   const std::string_view format = array.attribute("format").value();

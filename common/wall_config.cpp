@@ -1,5 +1,7 @@
 #include "common/wall_config.hpp"
 
+#include <unistd.h>
+
 #include <filesystem>
 
 #include <algorithm>
@@ -326,7 +328,7 @@ std::optional<CurveKeys> read_curve(JsonReader& parent) {
 }  // namespace
 
 Result<WallConfig> wall_config_from_json(const json& j, const std::string& what) {
-  JsonReader r(j, what, {"name", "description", "wall", "head", "timeouts", "data_dirs", "nodes"});
+  JsonReader r(j, what, {"name", "description", "wall", "head", "timeouts", "data_dirs", "limits", "nodes"});
   WallConfig c;
   c.name = r.string("name", 1, 256);
   if (r.has("description")) c.description = r.string("description", 0, 4096);
@@ -346,6 +348,10 @@ Result<WallConfig> wall_config_from_json(const json& j, const std::string& what)
       static_cast<std::uint32_t>(timeouts.uint_or("heartbeat_ms", Timeouts{}.heartbeat_ms, 1, kMaxTimeoutMs));
   c.timeouts.frame_ms =
       static_cast<std::uint32_t>(timeouts.uint_or("frame_ms", Timeouts{}.frame_ms, 1, kMaxFrameTimeoutMs));
+  if (r.has("limits")) {
+    JsonReader limits = r.object("limits", {"max_volume_mb"});
+    if (limits.has("max_volume_mb")) c.max_volume_mb = limits.uint("max_volume_mb", 1, std::uint64_t{1} << 30);
+  }
   if (const json* dirs = r.has("data_dirs") ? r.value("data_dirs", json::value_t::array) : nullptr) {
     if (dirs->size() > 64) r.fail(r.path("data_dirs"), "more than 64 folders");
     for (std::size_t i = 0; r.ok() && i < dirs->size(); ++i) {
@@ -412,7 +418,7 @@ json to_json(const WallConfig& c) {
   json head = {{"host", c.head.host}, {"bind", c.head.bind}, {"event_port", c.head.event_port},
                {"record_port", c.head.record_port}};
   if (c.head.curve) head["curve"] = curve_json(c.head.curve);
-  return {{"name", c.name},
+  json out = {{"name", c.name},
           {"description", c.description},
           {"wall", {{"width", c.wall_width}, {"height", c.wall_height}}},
           {"head", head},
@@ -421,6 +427,15 @@ json to_json(const WallConfig& c) {
                         {"frame_ms", c.timeouts.frame_ms}}},
           {"data_dirs", c.data_dirs},
           {"nodes", nodes}};
+  if (c.max_volume_mb) out["limits"] = {{"max_volume_mb", *c.max_volume_mb}};
+  return out;
+}
+
+std::uint64_t volume_byte_limit(const WallConfig& config) {
+  if (config.max_volume_mb) return *config.max_volume_mb << 20;
+  const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGESIZE);
+  if (pages <= 0 || page <= 0) return std::uint64_t{8} << 30;
+  return static_cast<std::uint64_t>(pages) * static_cast<std::uint64_t>(page) / 2;
 }
 
 bool is_loopback_host(std::string_view host) {

@@ -73,9 +73,15 @@ struct WallConfig {
   // relative entries are resolved against the wall file's folder). Empty:
   // procedural volumes only. Files outside are refused before they are looked at.
   std::vector<std::string> data_dirs;
+  // limits.max_volume_mb: the largest volume (its voxels, as the file stores
+  // them, decompressed) a node loads; unset: half this machine's memory.
+  std::optional<std::uint64_t> max_volume_mb;
   std::vector<NodeConfig> nodes;
   bool operator==(const WallConfig&) const = default;
 };
+
+// The byte limit of one volume on this machine (see max_volume_mb).
+std::uint64_t volume_byte_limit(const WallConfig& config);
 
 // Z85 text of a 32-byte CURVE key: 40 characters of the Z85 alphabet.
 bool is_z85_key(std::string_view text);

@@ -422,7 +422,7 @@ Status DisplayDaemon::load_volume_for(const std::string& spec) {
     try {
       // A procedural spec never names a file, even if one of that name exists.
       // Every file the header names is checked against the data folders too.
-      const VolumeFileScope scope(options_.wall.data_dirs);
+      const VolumeFileScope scope(options_.wall.data_dirs, volume_byte_limit(options_.wall));
       auto volume = is_procedural_spec(spec) ? make_procedural_volume(spec) : load_volume(spec);
       if (!volume) return volume.error();
       if (auto s = caster_->set_volume(*volume); !s) return s.error();

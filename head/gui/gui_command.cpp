@@ -232,7 +232,7 @@ int run_gui_command(const GuiOptions& o) {
   Histogram histogram;
   {
     auto volume = [&] {
-      const VolumeFileScope scope(wall->data_dirs);  // the files its header names too
+      const VolumeFileScope scope(wall->data_dirs, volume_byte_limit(*wall));  // the files its header names too
       return load_volume(volume_spec);
     }();
     if (!volume) {

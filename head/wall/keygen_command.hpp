@@ -13,6 +13,7 @@ struct KeygenOptions {
   std::string wall;     // input wall file
   std::string dir;      // where the secret keys go
   std::string out;      // the secured wall file
+  bool force = false;   // replace existing key files and --out
 };
 
 CLI::App* add_keygen_command(CLI::App& app, KeygenOptions& options);

@@ -255,7 +255,7 @@ class BatchRun {
     script_.volume = *spec;
     // Every file the volume's header names must lie in the data folders too.
     auto volume = [&] {
-      const VolumeFileScope scope(wall_.data_dirs);
+      const VolumeFileScope scope(wall_.data_dirs, volume_byte_limit(wall_));
       return load_volume(script_.volume);
     }();
     if (!volume) return fail(volume.error().message, 2);

@@ -123,3 +123,23 @@ TEST_CASE("Inside the data folders detached files load, and with no scope any fi
   CHECK(v.error().message.find("inside the wall's data folders") == std::string::npos);
   CHECK(check_volume_file((f.outside / "secret.raw").string()).ok());
 }
+
+TEST_CASE("A volume larger than the wall's limit is refused before it is allocated", "[common.access]") {
+  Folders f;
+  Folders::write(f.data / "cube.raw", std::string(16 * 16 * 16, '\x10'));
+  Folders::write(f.data / "cube.raw.json", R"({"dims": [16, 16, 16], "type": "uint8"})");
+  const std::string cube = (f.data / "cube.raw").string();
+  {
+    const VolumeFileScope scope({f.data.string()}, 4095);
+    auto v = load_volume(cube);
+    REQUIRE_FALSE(v.ok());
+    CHECK_THAT(v.error().message, Catch::Contains("cube.raw") && Catch::Contains("limits.max_volume_mb"));
+    // The headers that only name sizes: refused the same way, before any data is read.
+    Folders::write(f.data / "big.mhd", "ObjectType = Image\nNDims = 3\nDimSize = 16 16 16\nElementType = MET_UCHAR\nElementDataFile = cube.raw\n");
+    auto m = load_volume((f.data / "big.mhd").string());
+    REQUIRE_FALSE(m.ok());
+    CHECK_THAT(m.error().message, Catch::Contains("limits.max_volume_mb"));
+  }
+  const VolumeFileScope scope({f.data.string()}, 4096);
+  CHECK(load_volume(cube).ok());
+}

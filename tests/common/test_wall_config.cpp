@@ -358,3 +358,25 @@ TEST_CASE("Ports in the local port range are warned about, naming the range and 
     CHECK(port_warnings(*wall, range).empty());
   }
 }
+
+TEST_CASE("limits.max_volume_mb is read, range-checked and written back, and unset it is half the memory", "[common.wall]") {
+  WallConfig c = load("local-2x1.json");
+  CHECK_FALSE(c.max_volume_mb.has_value());
+  CHECK(volume_byte_limit(c) > (std::uint64_t{64} << 20));  // half of any machine that runs the tests
+  json j = to_json(c);
+  CHECK_FALSE(j.contains("limits"));
+  j["limits"] = {{"max_volume_mb", 512}};
+  auto with = wall_config_from_json(j, "w");
+  REQUIRE(with.ok());
+  CHECK(*with->max_volume_mb == 512);
+  CHECK(volume_byte_limit(*with) == (std::uint64_t{512} << 20));
+  CHECK(to_json(*with)["limits"]["max_volume_mb"] == 512);
+  for (const json& bad : {json{{"max_volume_mb", 0}}, json{{"max_volume_mb", -1}}, json{{"max_volume_mb", "1"}},
+                          json{{"max_mb", 1}}}) {
+    j["limits"] = bad;
+    auto r = wall_config_from_json(j, "w");
+    INFO(bad.dump());
+    REQUIRE_FALSE(r.ok());
+    CHECK_THAT(r.error().message, Catch::Contains("limits"));
+  }
+}

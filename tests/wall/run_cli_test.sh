@@ -20,6 +20,9 @@
 #      on the live node's frames; the summary counts the records never rendered
 #   j) a full disk (tmpfs in a mount namespace): exit non-zero naming the file,
 #      the reason and the disk; only whole lines; no 0-byte or temporary files
+#   k) keygen over existing keys: exit 2 without --force, keys untouched
+# (e also: bench-lock, sweep and tune refuse a wall beyond loopback, exit 2,
+#  and a run that cannot bind leaves no metrics.jsonl)
 # Usage: run_cli_test.sh VOLTUNE_HEAD VOLTUNE_DISPLAY
 set -uo pipefail
 head_bin=$1
@@ -130,6 +133,17 @@ grep -q "beyond loopback" <<<"$out" || fail "e: serve message: $out"
 out=$("$head_bin" run --wall "$tmp/remote.json" --script "$tmp/short.json" --out "$tmp/e2" --insecure --join-timeout 1 2>&1); rc=$?
 grep -q "beyond loopback" <<<"$out" && fail "e: --insecure still refused: $out"
 grep -q "cannot bind" <<<"$out" || fail "e: with --insecure the head should get as far as binding: $out"
+[ ! -e "$tmp/e2/metrics.jsonl" ] || fail "e: a run that could not bind left $(wc -c <"$tmp/e2/metrics.jsonl")-byte metrics.jsonl"
+# The other commands that talk to a wall refuse it the same way: exit 2.
+echo '{"volume": "sphere:16", "views": [{"name": "v", "camera": "orbit:0,0"}]}' >"$tmp/e-views.json"
+for cmd in "bench-lock --wall $tmp/remote.json" \
+           "sweep --wall $tmp/remote.json --views $tmp/e-views.json --sample-dist 1 --image-factor 1 --out $tmp/e-sweep" \
+           "tune --wall $tmp/remote.json --views $tmp/e-views.json --sample-dist 1 --image-factor 1 --budget-ms 10 --out $tmp/e-tune"; do
+  out=$($head_bin $cmd 2>&1); rc=$?
+  [ $rc = 2 ] || fail "e: ${cmd%% *} on a wall beyond loopback: exit $rc, expected 2 ($out)"
+  grep -q "beyond loopback" <<<"$out" || fail "e: ${cmd%% *} message: $out"
+done
+[ ! -e "$tmp/e-sweep/metrics.jsonl" ] || fail "e: the refused sweep left a metrics.jsonl"
 
 echo "== f: serve's bind address and SIGTERM"
 wall_file "$tmp/badbind.json" 127.0.0.1 10.254.254.253
@@ -280,6 +294,17 @@ else
     grep -q "whole lines in metrics.jsonl" "$tmp/j.check" || fail "j: the files left on the full disk: $(cat "$tmp/j.check")"
   fi
 fi
+
+echo "== k: keygen twice: refused without --force, keys kept"
+"$head_bin" keygen --wall "$wall" --dir "$tmp/k/keys" --out "$tmp/k/secure.json" >"$tmp/k1.log" 2>&1 || fail "k: first keygen exit $?"
+[ "$(stat -c %a "$tmp/k/keys/a.secret")" = 600 ] || fail "k: a.secret has mode $(stat -c %a "$tmp/k/keys/a.secret")"
+first=$(cat "$tmp/k/keys/a.secret")
+out=$("$head_bin" keygen --wall "$wall" --dir "$tmp/k/keys" --out "$tmp/k/secure.json" 2>&1); rc=$?
+[ $rc = 2 ] || fail "k: second keygen exit $rc, expected 2"
+grep -q "not replaced (pass --force" <<<"$out" || fail "k: message: $out"
+[ "$(cat "$tmp/k/keys/a.secret")" = "$first" ] || fail "k: the refused keygen changed a.secret"
+"$head_bin" keygen --wall "$wall" --dir "$tmp/k/keys" --out "$tmp/k/secure.json" --force >"$tmp/k3.log" 2>&1 || fail "k: --force exit $?"
+[ "$(cat "$tmp/k/keys/a.secret")" != "$first" ] || fail "k: --force did not make a new key"
 
 [ $failed = 0 ] && echo "run-cli: all cases passed"
 exit $failed
