@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "common/record_store.hpp"
+#include "common/volume_access.hpp"
 #include "common/wall_config.hpp"
 #include "head/study/sweep_data.hpp"
 #include "head/study/sweep_progress.hpp"
@@ -137,7 +138,10 @@ int run_sweep_command(const SweepCommandOptions& o) {
   if (!metric) return bad(metric.error().message);
   std::vector<std::string> node_ids;
   for (const auto& n : wall->nodes) node_ids.push_back(n.id);
-  auto plan = make_plan(*views, grid, node_ids);
+  auto plan = [&] {  // it loads the volume for its box: the wall's data folders and limit hold
+    const VolumeFileScope scope(wall->data_dirs, volume_byte_limit(*wall));
+    return make_plan(*views, grid, node_ids);
+  }();
   if (!plan) return bad(plan.error().message);
 
   std::error_code ec;

@@ -9,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "common/volume_access.hpp"
 #include "common/wall_config.hpp"
 #include "head/study/sweep_data.hpp"
 #include "head/study/sweep_progress.hpp"
@@ -99,7 +100,10 @@ int run_tune_command(const TuneCommandOptions& o) {
   sweep::Grid grid{space.sample_dists, space.image_factors, space.toggles};
   auto settings = sweep::grid_settings(grid, views->params);  // validates the ranges
   if (!settings) return bad(settings.error().message);
-  auto box = sweep::volume_box(views->volume);
+  auto box = [&] {
+    const VolumeFileScope scope(wall->data_dirs, volume_byte_limit(*wall));
+    return sweep::volume_box(views->volume);
+  }();
   if (!box) return bad("--views: " + box.error().message);
 
   Options options;
@@ -141,7 +145,10 @@ int run_tune_command(const TuneCommandOptions& o) {
   if (!o.replay.empty()) {
     std::vector<std::string> node_ids;
     for (const auto& n : wall->nodes) node_ids.push_back(n.id);
-    auto plan = sweep::make_plan(*views, grid, node_ids);
+    auto plan = [&] {
+      const VolumeFileScope scope(wall->data_dirs, volume_byte_limit(*wall));
+      return sweep::make_plan(*views, grid, node_ids);
+    }();
     if (!plan) return bad(plan.error().message);
     auto replay = load_replay(*plan, o.replay);
     if (!replay) return bad(replay.error().message);

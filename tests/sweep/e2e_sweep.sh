@@ -114,4 +114,22 @@ expect2 'views\[0\].camera' sweep --wall "$work/wall.json" --views "$work/badvie
   --sample-dist 1 --image-factor 1 --out "$work/bad"
 expect2 '--metric' tune --wall "$work/wall.json" --views "$work/views.json" --budget-ms 5 --metric ssim
 expect2 '--budget-ms' tune --wall "$work/wall.json" --views "$work/views.json" --budget-ms -5
+
+echo "== the shipped study views (a relative volume path) from another folder: a table, not nothing"
+if [ -e "$src/../shared/data/headsq/quarter.nhdr" ]; then
+  /usr/bin/python3 - "$work/wall.json" "$src/../shared/data" "$work/headsq-wall.json" <<'PY'
+import json, os, sys
+w = json.load(open(sys.argv[1]))
+w["data_dirs"] = [os.path.realpath(sys.argv[2])]
+json.dump(w, open(sys.argv[3], "w"))
+PY
+  (cd "$work" && "$head_bin" sweep --wall "$work/headsq-wall.json" --views "$src/configs/views-headsq.json" \
+    --sample-dist 2 --image-factor 1 --frames 1 --local --out "$work/headsq" --no-plots) >"$work/headsq.log" 2>&1 ||
+    fail "the shipped headsq views: exit $? ($(tail -3 "$work/headsq.log"))"
+  rows=$(/usr/bin/python3 -c "import csv,sys; print(len(list(csv.DictReader(open(sys.argv[1])))))" "$work/headsq/sweep.csv" 2>/dev/null || echo 0)
+  [ "$rows" -ge 4 ] || fail "the shipped headsq views gave $rows table rows (want a reference and a setting per view)"
+  echo "   $rows rows"
+else
+  echo "   (skipped: no ../shared/data beside the checkout)"
+fi
 echo "PASS"
