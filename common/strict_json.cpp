@@ -207,6 +207,18 @@ bool path_missing(const std::string& path) {
   return ec == std::errc::filename_too_long || ec == std::errc::not_a_directory;
 }
 
+std::string json_file_kind(const json& j) {
+  if (j.is_array() && !j.empty() && j[0].is_object() && (j[0].contains("RGBPoints") || j[0].contains("Points"))) {
+    return "a ParaView preset file";
+  }
+  if (!j.is_object()) return {};
+  if (j.contains("nodes") && j.contains("head")) return "a wall file";
+  if (j.contains("steps")) return "a session script";
+  if (j.contains("views") && j.contains("volume")) return "a views file";
+  if (j.contains("points")) return "a transfer function";
+  return {};
+}
+
 Result<json> read_json_file(const std::string& path, const JsonLimits& limits) {
   namespace fs = std::filesystem;
   std::error_code ec;

@@ -152,4 +152,10 @@ Result<nlohmann::json> read_json_file(const std::string& path, const JsonLimits&
 // or an inline spec word their own message for that case).
 bool path_missing(const std::string& path);
 
+// What kind of voltune file a JSON value looks like, by its keys ("a wall
+// file", "a session script", "a views file", "a transfer function", "a
+// ParaView preset file"), or "" when none: a file of the wrong kind is then
+// named as what it is, not by its first unknown key.
+std::string json_file_kind(const nlohmann::json& j);
+
 }  // namespace voltune

@@ -328,6 +328,9 @@ std::optional<CurveKeys> read_curve(JsonReader& parent) {
 }  // namespace
 
 Result<WallConfig> wall_config_from_json(const json& j, const std::string& what) {
+  if (const std::string kind = json_file_kind(j); !kind.empty() && kind != "a wall file") {
+    return make_error(what + ": this is " + kind + ", not a wall file (\"head\", \"nodes\": docs/wall.md)");
+  }
   JsonReader r(j, what, {"name", "description", "wall", "head", "timeouts", "data_dirs", "limits", "nodes"});
   WallConfig c;
   c.name = r.string("name", 1, 256);

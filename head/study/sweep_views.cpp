@@ -39,6 +39,9 @@ Result<std::uint32_t> count_field(const nlohmann::json& j, const char* key, std:
 
 Result<ViewsConfig> views_config_from_json(const nlohmann::json& j, const std::string& what) {
   if (!j.is_object()) return make_error(what + ": a views file is a JSON object");
+  if (const std::string kind = json_file_kind(j); !kind.empty() && kind != "a views file") {
+    return make_error(what + ": this is " + kind + ", not a views file (a volume and \"views\": docs/study.md)");
+  }
   if (auto s = check_keys(j, {"volume", "transfer_function", "views", "params", "reference_params",
                                "frames_per_setting", "reference_frames", "description"},
                           what);

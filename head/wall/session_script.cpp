@@ -168,6 +168,10 @@ Status check_controller_name(const std::string& name, const std::string& what) {
 
 Result<SessionScript> session_script_from_json(const nlohmann::json& j, const std::string& what) {
   if (!j.is_object()) return make_error(what + ": a session script is a JSON object");
+  if (const std::string kind = json_file_kind(j); !kind.empty() && kind != "a session script") {
+    return make_error(what + ": this is " + kind + ", not a session script (a volume, a camera and \"steps\": "
+                      "docs/wall.md, session scripts)");
+  }
   if (auto s = check_keys(j, {"volume", "transfer_function", "camera", "params", "reference_params",
                                "preview_width", "wall_image", "steps", "description", "budget_ms", "controller",
                                "controller_toggles", "refine_at_rest", "plot_on", "plot_rect", "plot_opacity"}, what); !s) {

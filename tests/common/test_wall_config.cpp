@@ -9,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "common/strict_json.hpp"
 #include "common/wall_config.hpp"
 
 using namespace voltune;
@@ -379,4 +380,19 @@ TEST_CASE("limits.max_volume_mb is read, range-checked and written back, and uns
     REQUIRE_FALSE(r.ok());
     CHECK_THAT(r.error().message, Catch::Contains("limits"));
   }
+}
+
+TEST_CASE("A file of another kind passed as a wall file is named as what it is", "[common.wall]") {
+  const json script = {{"volume", "sphere:16"}, {"steps", json::array({{{"name", "s"}, {"frames", 1}}})}};
+  auto r = wall_config_from_json(script, "x.json");
+  REQUIRE_FALSE(r.ok());
+  CHECK_THAT(r.error().message, Catch::Contains("x.json: this is a session script, not a wall file"));
+  const json views = {{"volume", "sphere:16"}, {"views", json::array()}};
+  auto v = wall_config_from_json(views, "v.json");
+  REQUIRE_FALSE(v.ok());
+  CHECK_THAT(v.error().message, Catch::Contains("this is a views file, not a wall file"));
+  CHECK(json_file_kind(to_json(load("local-2x1.json"))) == "a wall file");
+  CHECK(json_file_kind(json{{"points", json::array()}}) == "a transfer function");
+  CHECK(json_file_kind(json::parse(R"([{"Name": "p", "RGBPoints": [0, 0, 0, 0]}])")) == "a ParaView preset file");
+  CHECK(json_file_kind(json{{"anything", 1}}).empty());
 }

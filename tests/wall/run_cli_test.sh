@@ -222,6 +222,10 @@ for c in "fifo:is a FIFO (named pipe), not a file" "name:transfer_function.name"
   [ ! -e "$tmp/h-$name/logs" ] || fail "h: $name: daemons were started for a refused input"
 done
 
+out=$("$head_bin" run --wall "$wall" --script "$wall" --out "$tmp/h-kind" 2>&1); rc=$?
+[ $rc = 2 ] || fail "h: a wall file as --script: exit $rc, expected 2"
+grep -q "this is a wall file, not a session script" <<<"$out" || fail "h: a wall file as --script: $out"
+
 echo "== i: a budget with one of two nodes down"
 "$display" serve --wall "$wall" --node a --exit-with $$ >"$tmp/i-a.log" 2>&1 &
 pids+=($!)
