@@ -1,23 +1,25 @@
 #!/usr/bin/env bash
 # The standard performance scenes with every effect and lever on and off:
 # `voltune-display bench` per scene (variants interleaved round by round,
-# medians of --repeat frames after one warm-up each), then the tables between
-# the bench markers of docs/performance.md are rewritten from the JSON.
-#   scripts/bench.sh [--repeat N] [--quick] [--no-wall] [--no-docs] [--out DIR]
+# medians of --repeat frames after one warm-up each), the figures as JSON in
+# --out; with --write-docs the tables between the bench markers of
+# docs/performance.md are rewritten from them (a tracked file: only when asked).
+#   scripts/bench.sh [--repeat N] [--quick] [--no-wall] [--write-docs] [--out DIR]
 # --quick: 3 frames and the smaller scenes only (a smoke run, not figures).
 # Unless --no-wall (or --quick): jet:720x320x320 on configs/local-5x1.json,
 # five daemons on this machine, frames per second of the whole wall.
 set -euo pipefail
 here="$(cd "$(dirname "$0")/.." && pwd)"
-repeat=5 quick=0 docs=1 wall=1 out="$here/out/bench"
+repeat=5 quick=0 docs=0 wall=1 out="$here/out/bench"
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --repeat) repeat="$2"; shift 2 ;;
     --quick) quick=1; repeat=3; wall=0; shift ;;
     --no-wall) wall=0; shift ;;
-    --no-docs) docs=0; shift ;;
+    --write-docs) docs=1; shift ;;
+    --no-docs) docs=0; shift ;;  # the default now; kept for older command lines
     --out) out="$2"; shift 2 ;;
-    -h|--help) sed -n 2,9p "$0"; exit 0 ;;
+    -h|--help) sed -n 2,10p "$0"; exit 0 ;;
     *) echo "scripts/bench.sh: unknown option '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -75,4 +77,6 @@ if [[ $docs == 1 ]]; then
   /usr/bin/python3 "$here/scripts/bench_tables.py" --doc "$here/docs/performance.md" --repeat "$repeat" "${wall_args[@]}" \
     $(for s in "${scenes[@]}"; do echo "$out/$s.json"; done)
   echo "docs/performance.md: tables rewritten from $out" >&2
+else
+  echo "scripts/bench.sh: figures in $out (pass --write-docs to put the tables into docs/performance.md)" >&2
 fi
