@@ -304,13 +304,11 @@ bool DisplayDaemon::handle_event(const std::string& topic, const std::string& by
     return true;
   }
   last_head_event_ = Clock::now();
-  std::visit([&](const auto& m) {
-    if constexpr (requires { m.head_session; }) watch_.heard_head(last_head_event_, m.head_session);
-    else watch_.heard_head(last_head_event_);
-  }, parsed->body);
   return std::visit(
       [&](const auto& m) -> bool {
         using T = std::decay_t<decltype(m)>;
+        if constexpr (requires { m.head_session; }) watch_.heard_head(last_head_event_, m.head_session);
+        else watch_.heard_head(last_head_event_);
         if constexpr (requires { m.head_session; }) {
           if constexpr (!std::is_same_v<T, protocol::Welcome>) heard_session_ = m.head_session;
           if (topic == protocol::kTopicAll && m.head_session == head_session_) heard_seq_ = parsed->seq;
