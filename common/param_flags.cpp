@@ -2,6 +2,7 @@
 
 #include <cctype>
 #include <cmath>
+#include <cstdio>
 
 #include "common/text_values.hpp"
 
@@ -26,6 +27,31 @@ std::string kebab(std::string_view key) {
 
 bool on_by_default(const ParamRow& row) { return row.get(RenderParams{}, 0) != 0.0; }
 
+std::string number_text(double v) {
+  char text[32];
+  std::snprintf(text, sizeof(text), "%g", v);
+  return text;
+}
+
+// What RenderParams{} holds, as the flag takes it ("1", "central", "0,0,0").
+std::string default_text(const ParamRow& row) {
+  const RenderParams defaults;
+  switch (row.kind) {
+    case ParamKind::Choice: {
+      const auto index = static_cast<std::size_t>(row.get(defaults, 0));
+      return index < row.choices.size() ? std::string(row.choices[index]) : number_text(row.get(defaults, 0));
+    }
+    case ParamKind::Colour:
+      return number_text(row.get(defaults, 0)) + "," + number_text(row.get(defaults, 1)) + "," +
+             number_text(row.get(defaults, 2));
+    default: {
+      std::string text = number_text(row.get(defaults, 0));
+      if (row.hi > row.lo) text += ", range " + number_text(row.lo) + " to " + number_text(row.hi);
+      return text;
+    }
+  }
+}
+
 std::string help_of(const ParamRow& row) {
   std::string help(row.label);
   if (!row.unit.empty()) help += " (" + std::string(row.unit) + ")";
@@ -35,7 +61,7 @@ std::string help_of(const ParamRow& row) {
     for (const auto c : row.choices) names += (names.empty() ? "" : " | ") + std::string(c);
     help += ": " + names;
   }
-  return help + "; the JSON key " + std::string(row.key);
+  return help + "; default " + default_text(row) + "; the JSON key " + std::string(row.key);
 }
 
 }  // namespace

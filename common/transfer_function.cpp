@@ -207,6 +207,13 @@ Result<TransferFunction> load_transfer_function(std::string_view preset_or_file)
   return transfer_function_from_json(*j, path);
 }
 
+std::string transfer_function_help() {
+  std::string names;
+  for (const auto& name : transfer_function_presets()) names += (names.empty() ? "" : ", ") + name;
+  return "a preset (" + names + "), a voltune JSON file ({\"points\": [[v, r, g, b, a], ...]}) or a ParaView "
+         "preset FILE.json[#Name] (exported from ParaView's colour map editor)";
+}
+
 std::string default_preset_for(std::string_view volume_spec) {
   if (volume_spec.starts_with("ml:")) return "ml";
   if (volume_spec.starts_with("jet:")) return "jet";

@@ -57,5 +57,7 @@ Result<TransferFunction> transfer_function_from_json(const nlohmann::json& j,
 Result<TransferFunction> load_transfer_function(std::string_view preset_or_file);
 // The preset that suits a volume spec when the user gave none.
 std::string default_preset_for(std::string_view volume_spec);
+// The accepted forms and every preset's name in one line, for --help.
+std::string transfer_function_help();
 
 }  // namespace voltune

@@ -188,6 +188,11 @@ Result<Volume> load_file(const std::string& spec, const RawOptions& raw) {
 
 }  // namespace
 
+std::string volume_spec_help() {
+  return "ml:N | sphere:N | jet:WxHxD (procedural) | FILE.nrrd/.nhdr (NRRD) | FILE.mhd/.mha (MetaImage) | "
+         "FILE.vti[#ARRAY] (VTK XML image data) | FILE.raw (with --raw-dims/--raw-type or a FILE.raw.json sidecar)";
+}
+
 Result<Volume> load_volume(std::string_view spec, const RawOptions& raw) {
   const std::string text(spec);
   try {

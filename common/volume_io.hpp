@@ -52,6 +52,9 @@ struct RawOptions {
 // first bad voxel and the count). The result's dims are each >= 1.
 Result<Volume> load_volume(std::string_view spec, const RawOptions& raw = {});
 
+// The forms above in one line, for --help.
+std::string volume_spec_help();
+
 // Individual loaders, used by load_volume and tests.
 // threads: worker threads for the slow generators (0: one per core); the
 // result is the same for every thread count.

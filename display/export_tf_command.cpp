@@ -17,7 +17,7 @@ namespace voltune {
 
 CLI::App* add_export_tf_command(CLI::App& app, ExportTfCommandOptions& o) {
   CLI::App* cmd = app.add_subcommand("export-tf", "Write a transfer function as a ParaView JSON colour-map preset");
-  cmd->add_option("--tf", o.tf, "Transfer function: preset, voltune JSON file, or ParaView preset FILE.json[#Name]")
+  cmd->add_option("--tf", o.tf, "Transfer function: " + transfer_function_help())
       ->required();
   cmd->add_option("--out", o.out, "Output ParaView preset file (JSON)")->required();
   cmd->add_option("--range", o.range,

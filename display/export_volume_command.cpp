@@ -20,7 +20,7 @@ namespace voltune {
 CLI::App* add_export_volume_command(CLI::App& app, ExportVolumeCommandOptions& o) {
   CLI::App* cmd = app.add_subcommand(
       "export-volume", "Write a volume's voxels as headerless raw + JSON sidecar (FILE.raw.json)");
-  cmd->add_option("--volume", o.volume, "ml:N | sphere:N | jet:WxHxD | FILE.nrrd/.nhdr/.mhd/.mha/.raw")
+  cmd->add_option("--volume", o.volume, volume_spec_help())
       ->required();
   cmd->add_option("--out", o.out, "Output raw file; the sidecar is written to OUT.json")->required();
   return cmd;

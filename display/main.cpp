@@ -9,6 +9,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "common/cli_suggestions.hpp"
 #include "display/bench_command.hpp"
 #include "display/compare_command.hpp"
 #include "display/export_tf_command.hpp"
@@ -40,6 +41,7 @@ int main(int argc, char** argv) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     app.exit(e);
+    for (const auto& line : voltune::cli_suggestions(app, argc, argv)) std::cerr << line << "\n";
     return 2;  // every bad flag or value is bad input
   }
   // The commands report expected failures themselves; this is the net under

@@ -20,8 +20,8 @@ namespace voltune {
 
 CLI::App* add_refine_bench_command(CLI::App& app, RefineBenchOptions& o) {
   CLI::App* cmd = app.add_subcommand("bench-refine", "Measure refinement at rest against one reference frame");
-  cmd->add_option("--volume", o.volume, "Volume spec or file")->capture_default_str();
-  cmd->add_option("--tf", o.tf, "Transfer function: JSON file or preset");
+  cmd->add_option("--volume", o.volume, voltune::volume_spec_help())->capture_default_str();
+  cmd->add_option("--tf", o.tf, "Transfer function: " + voltune::transfer_function_help());
   cmd->add_option("--width", o.width, "Tile width")->capture_default_str()->check(CLI::Range(1u, 65536u));
   cmd->add_option("--height", o.height, "Tile height")->capture_default_str()->check(CLI::Range(1u, 65536u));
   cmd->add_option("--camera", o.camera, "orbit:AZ,EL[,DIST] or FILE.json")->capture_default_str();

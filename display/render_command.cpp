@@ -15,6 +15,7 @@
 #include "common/statistics.hpp"
 #include "common/text_values.hpp"
 #include "common/transfer_function.hpp"
+#include "common/volume_io.hpp"
 #include "common/image_quality.hpp"
 #include "common/record_store.hpp"
 #include "display/frame_record.hpp"
@@ -26,13 +27,13 @@ namespace voltune {
 
 CLI::App* add_render_command(CLI::App& app, RenderCommandOptions& o) {
   CLI::App* cmd = app.add_subcommand("render", "Render one frame of a tile (or the whole image) to PNG + JSON");
-  cmd->add_option("--volume", o.volume, "ml:N | sphere:N | jet:WxHxD | FILE.nrrd/.nhdr/.mhd/.mha/.raw")
+  cmd->add_option("--volume", o.volume, volume_spec_help())
       ->capture_default_str();
   cmd->add_option("--raw-dims", o.raw_dims, "Raw files: dimensions WxHxD");
   cmd->add_option("--raw-type", o.raw_type, "Raw files: uint8 | uint16 | int16 | float32");
   cmd->add_option("--raw-spacing", o.raw_spacing, "Raw files: voxel spacing SX,SY,SZ (default 1,1,1)");
   cmd->add_flag("--raw-big-endian", o.raw_big_endian, "Raw files: big-endian voxels");
-  cmd->add_option("--tf", o.tf, "Transfer function: JSON file or preset (default: chosen by volume)");
+  cmd->add_option("--tf", o.tf, "Transfer function (default: chosen by the volume): " + transfer_function_help());
   cmd->add_option("--width", o.width, "Image width when no --tile is given")->capture_default_str()
       ->check(CLI::Range(1u, 65536u));
   cmd->add_option("--height", o.height, "Image height when no --tile is given")->capture_default_str()

@@ -6,6 +6,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "common/cli_suggestions.hpp"
 #include "common/record_store.hpp"
 #include "head/wall/demo.hpp"
 #include "head/gui/gui_command.hpp"
@@ -67,6 +68,7 @@ int run_main(int argc, char** argv) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     app.exit(e);
+    for (const auto& line : voltune::cli_suggestions(app, argc, argv)) std::cerr << line << "\n";
     return 2;
   }
   if (demo && !no_gui && voltune::gui::display_available()) {

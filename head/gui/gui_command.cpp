@@ -68,8 +68,8 @@ CLI::App* add_gui_command(CLI::App& app, GuiOptions& o) {
   CLI::App* cmd = app.add_subcommand("gui", "The head's window: wall preview and live parallel coordinates");
   cmd->add_option("--wall", o.wall, "Wall configuration (JSON); with --demo default configs/local-5x1.json");
   cmd->add_flag("--demo", o.demo, "Start the wall's display daemons on this machine (and stop them at the end)");
-  cmd->add_option("--volume", o.volume, "Volume spec the nodes load (default jet:360x160x160)");
-  cmd->add_option("--tf", o.tf, "Transfer-function preset or file (default: the volume's)");
+  cmd->add_option("--volume", o.volume, "Volume the nodes load (default jet:360x160x160): " + voltune::volume_spec_help());
+  cmd->add_option("--tf", o.tf, "Transfer function (default: the volume's): " + voltune::transfer_function_help());
   cmd->add_option("--camera", o.camera, "Start view orbit:AZ,EL[,DIST]")->capture_default_str();
   cmd->add_option("--params", o.params, "Start parameters, partial JSON, e.g. '{\"sampleDist\": 1}'")->capture_default_str();
   o.param_flags.add_to(*cmd);
