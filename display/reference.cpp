@@ -1,12 +1,16 @@
 #include "display/reference.hpp"
 
+#include <unistd.h>
+
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 
 #include <nlohmann/json.hpp>
 
+#include "common/atomic_file.hpp"
 #include "common/strict_json.hpp"
 
 namespace voltune {
@@ -67,6 +71,14 @@ Result<FrameResult> render_in_bands(RayCaster& caster, const Camera& camera, con
   return whole;
 }
 
+std::string default_reference_cache() {
+  const char* xdg = std::getenv("XDG_CACHE_HOME");
+  if (xdg != nullptr && xdg[0] == '/') return std::string(xdg) + "/voltune/reference";
+  const char* home = std::getenv("HOME");
+  if (home != nullptr && home[0] == '/') return std::string(home) + "/.cache/voltune/reference";
+  return "none";
+}
+
 ReferenceCache::ReferenceCache(std::string disk_dir) : disk_dir_(std::move(disk_dir)) {}
 
 std::string ReferenceCache::key_of(const RayCaster& caster, const TransferFunction& tf, const Camera& camera,
@@ -121,8 +133,13 @@ Result<Reference> ReferenceCache::get(RayCaster& caster, const TransferFunction&
     const std::filesystem::path meta = std::filesystem::path(disk_dir_) / (key + ".json");
     std::error_code ec;
     std::filesystem::create_directories(disk_dir_, ec);
-    if (write_png(png.string(), r.image)) {
-      std::ofstream(meta) << nlohmann::json{{"render_ms", r.render_ms}, {"key", key}}.dump() << "\n";
+    // The cache is shared by every run of this user: a reader never sees a
+    // half-written file (a temporary name, then a rename).
+    const std::string partial = png.string() + ".partial-" + std::to_string(::getpid());
+    if (write_png(partial, r.image)) {
+      std::filesystem::rename(partial, png, ec);
+      if (ec) std::filesystem::remove(partial, ec);
+      (void)write_file_atomically(meta.string(), nlohmann::json{{"render_ms", r.render_ms}, {"key", key}}.dump() + "\n");
     }
   }
   memory_[key] = r;

@@ -26,6 +26,11 @@ struct Reference {
   bool from_cache = false;
 };
 
+// The disk cache when none is named: $XDG_CACHE_HOME/voltune/reference, or
+// ~/.cache/voltune/reference; "none" (memory only) without either. Never a
+// folder relative to where the command runs, which would fill checkouts.
+std::string default_reference_cache();
+
 // fraction done in [0, 1]
 using ProgressFn = std::function<void(double)>;
 

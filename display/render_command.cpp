@@ -52,6 +52,7 @@ CLI::App* add_render_command(CLI::App& app, RenderCommandOptions& o) {
                 "Render (or take from the cache) the high-quality reference of this view; fill psnr/mssim");
   cmd->add_option("--compare-to", o.compare_to, "Compare against this PNG (same size) instead of a reference");
   cmd->add_option("--reference-out", o.reference_out, "Write the reference image used to this PNG");
+  o.reference_cache = default_reference_cache();
   cmd->add_option("--reference-cache", o.reference_cache, "Folder of cached references ('none': no disk cache)")
       ->capture_default_str();
   cmd->add_option("--reference-sample-dist", o.reference_sample_dist, "sampleDist of the reference")
@@ -208,8 +209,16 @@ int run_render_command(const RenderCommandOptions& o) {
     }
     std::printf("voltune-display: wrote %s (%ux%u)%s%s\n", o.out.c_str(), frame.image.width, frame.image.height,
                 o.metrics ? " and " : "", o.metrics ? o.metrics->c_str() : "");
-    std::printf("  device %s, variant %s, frame_ms %.2f (median of %u)", record.device.c_str(),
-                record.variant.c_str(), record.frame_ms, record.frames);
+    // Without --repeat the one frame is the first, whose frame_ms includes
+    // building the shader variant's pipeline (seconds on a CPU device).
+    if (o.repeat > 0) {
+      std::printf("  device %s, variant %s, frame_ms %.2f (median of %u)", record.device.c_str(),
+                  record.variant.c_str(), record.frame_ms, record.frames);
+    } else {
+      std::printf("  device %s, variant %s, frame_ms %.2f (the first frame: includes the pipeline compile; "
+                  "--repeat N times N more)",
+                  record.device.c_str(), record.variant.c_str(), record.frame_ms);
+    }
     if (record.time_ms) std::printf(", time_ms %.2f", *record.time_ms);
     if (record.util) std::printf(", util %.0f %% (%s)", *record.util, record.util_source.c_str());
     std::printf("\n");

@@ -31,7 +31,7 @@ struct RenderCommandOptions {
   bool with_reference = false;
   std::optional<std::string> compare_to;      // REF.png of the same size
   std::optional<std::string> reference_out;   // write the reference used
-  std::string reference_cache = "out/cache/reference";  // "none": memory only
+  std::string reference_cache;  // default_reference_cache(); "none": memory only
   double reference_sample_dist = 0.5;
   GpuOptions gpu;
 };

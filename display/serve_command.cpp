@@ -15,6 +15,7 @@
 #include "common/wall_config.hpp"
 #include "display/daemon.hpp"
 #include "display/daemon_token.hpp"
+#include "display/reference.hpp"
 #include "common/gpu/presenter.hpp"
 #include "common/gpu/window.hpp"
 #include "common/gpu/check.hpp"
@@ -68,6 +69,7 @@ CLI::App* add_serve_command(CLI::App& app, ServeCommandOptions& o) {
   auto* windowed = cmd->add_flag("--windowed", o.windowed, "A plain window of the tile's size (local walls)");
   headless->excludes(window)->excludes(windowed);
   window->excludes(windowed);
+  o.reference_cache = default_reference_cache();
   cmd->add_option("--reference-cache", o.reference_cache, "Folder of cached references ('none': memory only)")
       ->capture_default_str();
   cmd->add_flag("--insecure", o.insecure,

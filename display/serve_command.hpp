@@ -15,7 +15,7 @@ struct ServeCommandOptions {
   bool headless = false;
   bool window = false;    // fullscreen on the node's monitor
   bool windowed = false;  // a plain window of the tile's size (local walls)
-  std::string reference_cache = "out/cache/reference";
+  std::string reference_cache;  // default_reference_cache(); "none": memory only
   bool insecure = false;  // a wall beyond loopback without CURVE keys
   std::string token_file;  // empty: a new token for this process
   int exit_with = 0;       // pid: exit when it ends (0: never)
