@@ -191,7 +191,9 @@ int run_tune_command(const TuneCommandOptions& o) {
   }
   std::printf("\nrequired speedup: %.2f (slowest reference / budget %.2f ms)\n", r.required_speedup, o.budget_ms);
   if (r.verified) {
-    std::printf("choice: %s  (verified on every view with fresh frames)\n", params_label(r.choice).c_str());
+    std::printf("choice: %s  (%s)\n", params_label(r.choice).c_str(),
+                o.replay.empty() ? "verified on every view with fresh frames"
+                                 : "checked on every view against the sweep's records; a replay renders no frames");
   } else if (r.found) {
     std::printf("choice%s: %s\n", options.verify ? " (NOT verified, see the note)" : " (not verified: --no-verify)",
                 params_label(r.choice).c_str());

@@ -7,7 +7,8 @@
 // --replay SWEEP_DIR runs the same search on a finished sweep's records.
 // Exit codes: 0 a setting meets the budget (verified with fresh frames unless
 // --no-verify), 3 none does (or the choice failed its verification), 2 bad
-// input, 1 the wall failed.
+// input (a --replay sweep that lacks a setting of the grid too), 1 the wall
+// failed.
 #include <optional>
 #include <string>
 #include <vector>

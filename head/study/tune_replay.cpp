@@ -9,7 +9,28 @@ Result<Replay> load_replay(const sweep::Plan& plan, const std::string& sweep_dir
   const std::string path = sweep_dir + "/metrics.jsonl";
   auto read = read_records(path);
   if (!read) return make_error("--replay: " + read.error().message);
-  return Replay{plan, sweep::index_frames(plan, read->records)};
+  Replay replay{plan, sweep::index_frames(plan, read->records)};
+  // The tuner may ask for any setting of the grid: a grid wider than the
+  // sweep's is a usage error found before the search, not a failure in it.
+  std::size_t missing = 0;
+  std::string first;
+  for (std::size_t v = 0; v < plan.config.views.size(); ++v) {
+    const std::string& name = plan.config.views[v].name;
+    if (replay.frames.reference.at(v).empty()) {
+      if (missing++ == 0) first = "the reference at view '" + name + "'";
+    }
+    for (std::size_t k = 0; k < plan.settings.size(); ++k) {
+      if (!replay.frames.frames.at(v).at(k).empty()) continue;
+      if (missing++ == 0) first = params_label(plan.settings[k]) + " at view '" + name + "'";
+    }
+  }
+  if (missing > 0) {
+    const std::size_t asked = plan.config.views.size() * (plan.settings.size() + 1);
+    return make_error("--replay: " + path + " lacks " + std::to_string(missing) + " of the " + std::to_string(asked) +
+                      " measurements this grid needs (first: " + first +
+                      "); replay with the sweep's own grid flags and views file");
+  }
+  return replay;
 }
 
 MeasureFn replay_measure(const Replay& replay) {

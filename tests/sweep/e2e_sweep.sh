@@ -87,13 +87,13 @@ echo "== tune --replay: the same search on the sweep's records picks the grid's 
 "$head_bin" tune --wall "$work/wall.json" --views "$work/views.json" --sample-dist 0.5,1 --image-factor 1,2 \
   --budget-ms 100000 --replay "$work/out" --out "$work/replay" > "$work/replay.log" 2>&1 \
   || { cat "$work/replay.log"; fail "replay exited $?"; }
-grep -q '^choice: sampleDist=0.5 imageFactor=1 ert' "$work/replay.log" || { cat "$work/replay.log"; fail "replay choice"; }
+grep -q '^choice: sampleDist=0.5 imageFactor=1 ert.*a replay renders no frames' "$work/replay.log" || { cat "$work/replay.log"; fail "replay choice"; }
 set +e
 "$head_bin" tune --wall "$work/wall.json" --views "$work/views.json" --sample-dist 0.5,3 --image-factor 1 \
   --budget-ms 1 --replay "$work/out" --out "$work/replay" > "$work/replay2.log" 2>&1
 rc=$?
 set -e
-[ $rc -eq 1 ] && grep -q 'the sweep has no frames of sampleDist=3' "$work/replay2.log" || { cat "$work/replay2.log"; fail "replay of a setting the sweep lacks: exit $rc"; }
+[ $rc -eq 2 ] && grep -q 'lacks 2 of the 6 measurements this grid needs (first: sampleDist=3' "$work/replay2.log" || { cat "$work/replay2.log"; fail "replay of a setting the sweep lacks: exit $rc (expected 2)"; }
 
 echo "== bad input exits 2 and names the flag or field"
 expect2() {
