@@ -95,7 +95,7 @@ def parse_args():
                    help="transfer functions to compare on, comma-separated: ml (voltune's preset), dense (40 %% "
                         "of the range visible, most rays end by ERT); default both, each in DIR/NAME/")
     p.add_argument("--volume", default="ml:256", help=argparse.SUPPRESS)
-    p.add_argument("--size", type=int, default=1024, help=argparse.SUPPRESS)
+    p.add_argument("--size", type=int, default=1024, help="image width and height (default 1024)")
     p.add_argument("--blocks", type=int, default=2, help=argparse.SUPPRESS)
     p.add_argument("--reference-sample-dist", type=float, default=None,
                    help="sampleDist of voltune's reference (default: voltune's own default)")
@@ -108,6 +108,13 @@ def parse_args():
 
 
 def install():
+    try:
+        import vtkmodules  # noqa: F401  (python3-vtk9 is there: nothing to install twice)
+        if shutil.which("Xvfb") or os.environ.get("DISPLAY"):
+            log("  (VTK and a display are there: nothing to install)")
+            return
+    except ImportError:
+        pass
     sudo = [] if os.geteuid() == 0 else ["sudo"]
     env = dict(os.environ, DEBIAN_FRONTEND="noninteractive")
     for cmd in (sudo + ["apt-get", "update"], sudo + ["apt-get", "install", "-y", "python3-vtk9", "xvfb"]):

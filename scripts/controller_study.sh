@@ -11,13 +11,16 @@
 #   3. the three controllers, one run each, on the same daemons;
 #   4. $OUT/results.json and results.md (scripts/controller_results.py).
 # Resumable: a step whose summary.json exists is skipped; rm -rf $OUT starts over.
-# Env: VOLTUNE_BUILD_DIR (build), STUDY_OUT (out/controller-study), STUDY_BUDGET_MS (skip 1's budget).
+# Env: VOLTUNE_BUILD_DIR (build), STUDY_OUT (out/controller-study), STUDY_BUDGET_MS (skip 1's budget),
+# STUDY_FRAME_SCALE (1; e.g. 0.1: every step a tenth of its frames, a quick look at the same runs).
+# A run that fails ends the study with exit 1 (its log's tail printed).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${VOLTUNE_BUILD_DIR:-build}
 out=${STUDY_OUT:-out/controller-study}
 wall=configs/controller-5x1.json
 head_bin=$build/head/voltune-head
+frame_scale=${STUDY_FRAME_SCALE:-1}
 mkdir -p "$out"
 export VOLTUNE_BUILD_DIR=$build VOLTUNE_WALL_RUN_DIR=$PWD/$out/wall-run
 scripts/launch-wall.sh "$wall" start -- --headless --reference-cache "$PWD/$out/reference-cache"
@@ -28,8 +31,14 @@ run() {  # NAME SCRIPT [FLAGS...]
   shift 2
   if [ -f "$out/$name/summary.json" ]; then log "$name: done before, kept"; return; fi
   log "$name: start"
-  "$head_bin" run --wall "$wall" --script "$script" --out "$out/$name" --overwrite "$@" >"$out/$name.log" 2>&1 \
-    || { tail -20 "$out/$name.log"; log "$name: exit $?"; }
+  local rc=0
+  "$head_bin" run --wall "$wall" --script "$script" --out "$out/$name" --overwrite --frame-scale "$frame_scale" "$@" \
+    >"$out/$name.log" 2>&1 || rc=$?
+  if [ $rc -ne 0 ]; then
+    tail -20 "$out/$name.log" >&2
+    log "$name: exit $rc; the study stops (see $out/$name.log)"
+    exit 1
+  fi
   log "$name: $(grep '^controller' "$out/$name.log" || echo 'no controller')"
 }
 run calibrate configs/controller-calibrate.json

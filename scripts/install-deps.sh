@@ -13,6 +13,7 @@ packages=(
   libteem-dev zlib1g-dev libstb-dev libpng-dev libpugixml-dev
   libimgui-dev xvfb xauth
   python3-numpy python3-matplotlib
+  python3-vtk9  # scripts/bench-vs-vtk.py, run by the docs tests (docs/vtk-comparison.md)
 )
 
 missing=()

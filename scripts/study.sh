@@ -16,7 +16,9 @@
 #   scripts/study.sh                     # everything
 #   STUDY_SCENES=headsq scripts/study.sh # one scene
 # Environment: VOLTUNE_BUILD_DIR (default build/), STUDY_OUT (out/study),
-# STUDY_SPEEDUP (20), STUDY_FIGURES (docs/images; "none" to skip).
+# STUDY_SPEEDUP (20), STUDY_FIGURES (docs/images; "none" to skip), and for a
+# quick look at the same study: STUDY_SD_GRID (0.5,0.75,1,1.5,2,3,4),
+# STUDY_F_GRID (1,1.5,2,2.5,3,4), STUDY_TOGGLES (the scan's: ert,shading).
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 cd "$root"
@@ -42,14 +44,15 @@ sed 's/"event_port": 5560/"event_port": 5586/; s/"record_port": 5561/"record_por
   configs/local-5x1.json > "$out/wall-5x1.json"
 wall="$out/wall-5x1.json"
 
-sd_grid="0.5,0.75,1,1.5,2,3,4"
-f_grid="1,1.5,2,2.5,3,4"
+sd_grid=${STUDY_SD_GRID:-0.5,0.75,1,1.5,2,3,4}
+f_grid=${STUDY_F_GRID:-1,1.5,2,2.5,3,4}
+scan_toggles=${STUDY_TOGGLES-ert,shading}
 log() { echo "[study $(date +%H:%M:%S) load $(cut -d' ' -f1-3 /proc/loadavg)] $*" | tee -a "$out/study.log"; }
 
 for scene in $scenes; do
   views="configs/views-$scene.json"
   toggles=""
-  [ "$scene" = headsq ] && toggles="--toggle ert,shading"
+  [ "$scene" = headsq ] && [ -n "$scan_toggles" ] && toggles="--toggle $scan_toggles"
   sweep_dir="$out/$scene-sweep"
   log "$scene: sweep $sd_grid x $f_grid $toggles"
   start=$(date +%s)
@@ -63,6 +66,10 @@ for scene in $scenes; do
   budget=$($py - "$sweep_dir/sweep.json" "$speedup" <<'EOF'
 import json, math, sys
 d = json.load(open(sys.argv[1]))
+lacking = [v["name"] for v in d["views"] if "reference_time_ms" not in v]
+if lacking:
+    sys.exit(f"study: {sys.argv[1]} has no reference time for view(s) {', '.join(lacking)}: "
+             "the sweep measured no reference frames there (see its log)")
 t = max(v["reference_time_ms"] for v in d["views"]) / float(sys.argv[2])
 print(float(f"{t:.2g}"))  # two significant digits
 EOF

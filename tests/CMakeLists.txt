@@ -223,3 +223,17 @@ set_tests_properties(arch.includes arch.includes-self-test arch.head-binary PROP
 add_test(NAME arch.test-names COMMAND bash -c
          "! grep -rnE 'TEST_CASE\\(\"[^\"]*;' '${CMAKE_CURRENT_SOURCE_DIR}' --include=*.cpp")
 set_tests_properties(arch.test-names PROPERTIES LABELS arch)
+
+# Docs that run (docs/developing.md): every command block of README.md and
+# docs/*.md is run the way the doc says, in a copy of configs/, scripts/ and
+# docs/ with this build linked in, and must exit as the doc says; a block
+# without a language fails (no command hides). A [ci: runs ...] directive
+# beside a long command names the small-scale variant run here.
+file(GLOB voltune_docs RELATIVE "${PROJECT_SOURCE_DIR}" CONFIGURE_DEPENDS
+     "${PROJECT_SOURCE_DIR}/README.md" "${PROJECT_SOURCE_DIR}/docs/*.md")
+foreach(doc IN LISTS voltune_docs)
+  get_filename_component(doc_name "${doc}" NAME_WE)
+  add_test(NAME docs.${doc_name} COMMAND python3 "${CMAKE_CURRENT_SOURCE_DIR}/docs/run_doc_commands.py"
+           --doc "${doc}" --source "${PROJECT_SOURCE_DIR}" --build "${PROJECT_BINARY_DIR}")
+  set_tests_properties(docs.${doc_name} PROPERTIES TIMEOUT 900 LABELS docs)
+endforeach()

@@ -42,6 +42,9 @@ CLI::App* add_run_command(CLI::App& app, RunCommandOptions& o) {
   cmd->add_option("--controller", o.run.controller, "Budget controller: voltune, vtk or dfr (replaces the script's)");
   cmd->add_flag("--insecure", o.run.insecure,
                 "Run a wall whose sockets go beyond loopback without CURVE keys (docs/wall.md, security)");
+  cmd->add_option("--frame-scale", o.frame_scale,
+                  "A shorter run of the same script: every step's frames times F (at least 1 each)")
+      ->capture_default_str()->check(CLI::Range(0.001, 1.0));
   return cmd;
 }
 
@@ -55,6 +58,9 @@ int run_run_command(const RunCommandOptions& o) {
   if (!script) {
     std::cerr << "voltune-head run: " << script.error().message << "\n";
     return 2;
+  }
+  for (auto& step : script->steps) {
+    step.frames = std::max<std::uint32_t>(1, static_cast<std::uint32_t>(std::lround(step.frames * o.frame_scale)));
   }
   RunOptions run = o.run;
   if (!std::isnan(o.budget_ms)) run.budget_ms = o.budget_ms;

@@ -38,6 +38,9 @@ struct RunCommandOptions {
   RunOptions run;
   double join_timeout_s = 60.0;
   double budget_ms = std::numeric_limits<double>::quiet_NaN();  // NaN: not given (the script's)
+  // A shorter run of the same script: every step's frames times this (at
+  // least 1), the same camera paths sampled more coarsely.
+  double frame_scale = 1.0;
 };
 
 // Exit codes of run_session besides 0 (all well), 1 (a node missed frames,
