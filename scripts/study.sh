@@ -39,9 +39,18 @@ mkdir -p "$out"
 # 5560/5561) and a silence limit above the longest reference frame (the
 # jet's reference takes 5-20 s per frame here; heartbeats pause while a
 # daemon renders a frame).
-sed 's/"event_port": 5560/"event_port": 5586/; s/"record_port": 5561/"record_port": 5587/;
-     s/"node_lost_ms": 10000/"node_lost_ms": 180000/; s/"name": "local-5x1"/"name": "local-5x1-study"/' \
-  configs/local-5x1.json > "$out/wall-5x1.json"
+$py - configs/local-5x1.json "$out/wall-5x1.json" <<'PYEOF'
+import json, os, sys
+src, dst = sys.argv[1], sys.argv[2]
+wall = json.load(open(src))
+wall["name"] = "local-5x1-study"
+wall["head"]["event_port"], wall["head"]["record_port"] = 5586, 5587
+wall["timeouts"]["node_lost_ms"] = 180000
+# The copy lives elsewhere: its data folders stay the ones the shipped file names.
+base = os.path.dirname(os.path.abspath(src))
+wall["data_dirs"] = [os.path.normpath(os.path.join(base, d)) for d in wall.get("data_dirs", [])]
+json.dump(wall, open(dst, "w"), indent=1)
+PYEOF
 wall="$out/wall-5x1.json"
 
 sd_grid=${STUDY_SD_GRID:-0.5,0.75,1,1.5,2,3,4}
