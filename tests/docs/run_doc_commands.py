@@ -31,6 +31,7 @@ import os
 import re
 import shlex
 import shutil
+import signal
 import subprocess
 import sys
 import tempfile
@@ -174,10 +175,13 @@ def run(cmd, env, cwd, log, source):
     with open(log, "w") as out:
         out.write(f"$ {text}\n")
         out.flush()
+        proc = subprocess.Popen(argv, cwd=cwd, env=env, stdout=out, stderr=subprocess.STDOUT,
+                                start_new_session=True)
         try:
-            rc = subprocess.run(argv, cwd=cwd, env=env, stdout=out, stderr=subprocess.STDOUT,
-                                timeout=cmd["timeout"], start_new_session=True).returncode
+            rc = proc.wait(timeout=cmd["timeout"])
         except subprocess.TimeoutExpired:
+            os.killpg(proc.pid, signal.SIGKILL)  # the command and everything it started
+            proc.wait()
             return False, f"still running after {cmd['timeout']} s"
     seconds = time.monotonic() - started
     if rc not in cmd["exit"]:
@@ -191,7 +195,53 @@ def stop_walls(started, env, cwd):
                        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, timeout=60)
 
 
+def self_test():
+    """The runner on planted docs: what passes must pass, what fails must fail."""
+    def tree(doc_text):
+        root = tempfile.mkdtemp(prefix="voltune-docs-self.")
+        for d in ("configs", "scripts", "docs", "tests/support", ".ci", "build"):
+            os.makedirs(os.path.join(root, d))
+        shutil.copy(os.path.join(os.path.dirname(__file__), "../support/free_ports.py"),
+                    os.path.join(root, "tests/support"))
+        open(os.path.join(root, ".ci/run"), "w").write("exec scripts/test.sh\n")
+        open(os.path.join(root, "scripts/test.sh"), "w").write("#!/bin/sh\n")
+        open(os.path.join(root, "doc.md"), "w").write(doc_text)
+        return root
+
+    def outcome(doc_text):
+        root = tree(doc_text)
+        r = subprocess.run([sys.executable, __file__, "--doc", "doc.md", "--source", root,
+                            "--build", os.path.join(root, "build")], capture_output=True, text=True)
+        shutil.rmtree(root, ignore_errors=True)
+        return r.returncode, r.stdout + r.stderr
+
+    cases = [
+        ("passes", 0, "```sh\ntrue\necho a \\\n  b   # two lines, one command\n```\n", "2 commands found, 2 run"),
+        ("a failing command", 1, "```sh\nfalse\n```\n", "exit 1, the doc says 0"),
+        ("the exit the doc promises", 0, "```sh\nexit 3   # none fits [ci: exit 0|3]\n```\n", "1 passed"),
+        ("another exit", 1, "```sh\nexit 4   # [ci: exit 0|3]\n```\n", "exit 4, the doc says 0|3"),
+        ("the small variant", 0, "```sh\nsleep 600   # [ci: runs true]\n```\n", "1 passed"),
+        ("adds", 1, "```sh\ntest x =   # [ci: adds y]\n```\n", "exit 1"),
+        ("a timeout", 1, "```sh\nsleep 5   # [ci: timeout 1]\n```\n", "still running after 1 s"),
+        ("no language", 1, "```\nrm -rf /nowhere\n```\n", "without a language"),
+        ("an elided command", 1, "```sh\nrender --volume x ...\n```\n", "'...' in a command"),
+        ("an unknown clause", 1, "```sh\ntrue  # [ci: maybe]\n```\n", "unknown [ci: ...] clause"),
+        ("the CI's own", 0, "```sh\nscripts/test.sh   # [ci: is the CI]\n```\n", "run by .ci/run"),
+        ("not the CI's", 1, "```sh\nscripts/other.sh   # [ci: is the CI]\n```\n", "runs 'scripts/other.sh'"),
+        ("json is not run", 0, "```json\n{\"a\": 1}\n```\n", "no command blocks"),
+    ]
+    bad = 0
+    for name, want_rc, text, want_out in cases:
+        rc, out = outcome(text)
+        ok = rc == want_rc and want_out in out
+        bad += 0 if ok else 1
+        print(f"{'ok  ' if ok else 'FAIL'} self-test {name}: exit {rc}" + ("" if ok else f"\n{out}"))
+    return 1 if bad else 0
+
+
 def main():
+    if sys.argv[1:] == ["--self-test"]:
+        return self_test()
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--doc", required=True)
     p.add_argument("--source", required=True)
