@@ -11,14 +11,9 @@
 
 #include <CLI/CLI.hpp>
 
+#include "common/nearest_name.hpp"
+
 namespace voltune {
-
-// Levenshtein distance (insertions, deletions, substitutions).
-std::size_t edit_distance(std::string_view a, std::string_view b);
-
-// The candidate nearest to `word`, if it is close enough to be a slip
-// (distance at most a third of the longer name, and at least 1 allowed).
-std::optional<std::string> nearest_name(std::string_view word, const std::vector<std::string>& candidates);
 
 // One line per unknown argument of argv that has a near name:
 // "'--sample-dst' is not a flag of render; did you mean '--sample-dist'?".

@@ -1,5 +1,6 @@
 #include "common/strict_json.hpp"
 
+#include "common/nearest_name.hpp"
 #include "common/regular_file.hpp"
 
 #include <algorithm>
@@ -257,6 +258,26 @@ Result<json> read_json_file(const std::string& path, const JsonLimits& limits) {
 JsonReader::JsonReader(const json& j, std::string source, Keys allowed)
     : JsonReader(&j, "", std::make_shared<Shared>(Shared{std::move(source), std::nullopt}), allowed) {}
 
+std::string unknown_key_message(std::string_view key, std::span<const std::string_view> known) {
+  const std::vector<std::string> names(known.begin(), known.end());
+  std::string list;
+  for (const auto& k : names) list += (list.empty() ? "" : ", ") + k;
+  std::string hint;
+  if (const auto near = nearest_name(key, names)) hint = "did you mean '" + *near + "'? ";
+  if (names.empty() || names.size() > 24) return hint.empty() ? "unknown key" : "unknown key (" + hint.substr(0, hint.size() - 1) + ")";
+  return "unknown key (" + hint + "known: " + list + ")";
+}
+
+Status check_known_keys(const json& j, std::initializer_list<std::string_view> allowed, const std::string& what) {
+  const std::span<const std::string_view> known(allowed.begin(), allowed.size());
+  for (const auto& [key, v] : j.items()) {
+    if (std::find(allowed.begin(), allowed.end(), key) == allowed.end()) {
+      return make_error(what + "." + key + ": " + unknown_key_message(key, known));
+    }
+  }
+  return ok_status();
+}
+
 JsonReader::JsonReader(const json& j, std::string source, std::string root_path, Keys allowed)
     : JsonReader(&j, std::move(root_path), std::make_shared<Shared>(Shared{std::move(source), std::nullopt}),
                  allowed) {}
@@ -272,9 +293,7 @@ JsonReader::JsonReader(const json* j, std::string field_path, std::shared_ptr<Sh
   if (allowed.size() == 1 && allowed[0] == kAnyKey[0]) return;
   for (const auto& [key, v] : j_->items()) {
     if (std::find(allowed.begin(), allowed.end(), key) == allowed.end()) {
-      std::string known;
-      for (const auto k : allowed) known += (known.empty() ? "" : ", ") + std::string(k);
-      fail(path(key), "unknown key" + (allowed.size() <= 24 && !known.empty() ? " (known: " + known + ")" : ""));
+      fail(path(key), unknown_key_message(key, allowed));
       return;
     }
   }

@@ -125,6 +125,13 @@ class JsonReader {
   std::shared_ptr<Shared> shared_;
 };
 
+// "unknown key (did you mean 'camera'? known: name, camera)": what an
+// unknown key gets, with the nearest known key when one is near.
+std::string unknown_key_message(std::string_view key, std::span<const std::string_view> known);
+// The first key of object `j` outside `allowed` as an Error "WHAT.KEY: ...".
+Status check_known_keys(const nlohmann::json& j, std::initializer_list<std::string_view> allowed,
+                        const std::string& what);
+
 // "12" for a JSON value, short enough for an error message. Safe on values
 // nested arbitrarily deep (it stops after the first few characters).
 std::string json_excerpt(const nlohmann::json& v);

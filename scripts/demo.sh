@@ -8,7 +8,9 @@
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 "$root/scripts/install-deps.sh"
-"$root/scripts/build.sh" >/dev/null
+build_log=$(mktemp)
+"$root/scripts/build.sh" > "$build_log" 2>&1 || { tail -40 "$build_log" >&2; echo "demo: the build failed (above)" >&2; exit 1; }
+rm -f "$build_log"
 build_dir=${VOLTUNE_BUILD_DIR:-$root/build}
 export XDG_RUNTIME_DIR=${XDG_RUNTIME_DIR:-$(mktemp -d)}
 cd "$root"

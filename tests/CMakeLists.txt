@@ -145,7 +145,7 @@ set_tests_properties(wall.port-range PROPERTIES TIMEOUT 240 LABELS wall SKIP_RET
 # target, so the normal build stays as it is; about a minute to compile.
 set(voltune_probe_sources
   common/base64.cpp common/camera.cpp common/jet_volume.cpp common/metaimage_loader.cpp common/nrrd_loader.cpp
-  common/procedural_volumes.cpp common/raw_loader.cpp common/render_params.cpp common/strict_json.cpp
+  common/procedural_volumes.cpp common/raw_loader.cpp common/render_params.cpp common/strict_json.cpp common/nearest_name.cpp
   common/text_values.cpp common/transfer_function.cpp common/paraview_tf.cpp common/volume.cpp common/volume_detail.cpp common/regular_file.cpp common/volume_access.cpp
   common/volume_io.cpp common/vti_loader.cpp common/wall_config.cpp head/wall/session_script.cpp
   head/study/sweep_views.cpp)
@@ -237,5 +237,9 @@ foreach(doc IN LISTS voltune_docs)
            --doc "${doc}" --source "${PROJECT_SOURCE_DIR}" --build "${PROJECT_BINARY_DIR}")
   set_tests_properties(docs.${doc_name} PROPERTIES TIMEOUT 900 LABELS docs)
 endforeach()
+# The long ones first in a fresh build dir (ctest has no timings yet): a
+# five-minute test started last would be a five-minute tail.
+set_tests_properties(docs.README PROPERTIES COST 400)
+set_tests_properties(docs.study docs.gui docs.vtk-comparison PROPERTIES COST 150)
 add_test(NAME docs.runner-self-test COMMAND python3 "${CMAKE_CURRENT_SOURCE_DIR}/docs/run_doc_commands.py" --self-test)
 set_tests_properties(docs.runner-self-test PROPERTIES TIMEOUT 60 LABELS "docs;arch")

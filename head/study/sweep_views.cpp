@@ -14,16 +14,6 @@ namespace voltune::sweep {
 
 namespace {
 
-Status check_keys(const nlohmann::json& j, std::initializer_list<std::string_view> allowed, const std::string& what) {
-  for (const auto& [key, v] : j.items()) {
-    if (std::find(allowed.begin(), allowed.end(), key) == allowed.end()) {
-      std::string list;
-      for (auto a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
-      return make_error(what + "." + key + ": unknown key (" + list + ")");
-    }
-  }
-  return ok_status();
-}
 
 Result<std::uint32_t> count_field(const nlohmann::json& j, const char* key, std::uint32_t fallback,
                                   const std::string& what) {
@@ -42,7 +32,7 @@ Result<ViewsConfig> views_config_from_json(const nlohmann::json& j, const std::s
   if (const std::string kind = json_file_kind(j); !kind.empty() && kind != "a views file") {
     return make_error(what + ": this is " + kind + ", not a views file (a volume and \"views\": docs/study.md)");
   }
-  if (auto s = check_keys(j, {"volume", "transfer_function", "views", "params", "reference_params",
+  if (auto s = check_known_keys(j, {"volume", "transfer_function", "views", "params", "reference_params",
                                "frames_per_setting", "reference_frames", "description"},
                           what);
       !s) {
@@ -72,7 +62,7 @@ Result<ViewsConfig> views_config_from_json(const nlohmann::json& j, const std::s
     const auto& v = j["views"][i];
     const std::string at = what + ".views[" + std::to_string(i) + "]";
     if (!v.is_object()) return make_error(at + ": must be an object {\"name\", \"camera\"}");
-    if (auto s = check_keys(v, {"name", "camera"}, at); !s) return s.error();
+    if (auto s = check_known_keys(v, {"name", "camera"}, at); !s) return s.error();
     if (!v.contains("name") || !v["name"].is_string() || v["name"].get<std::string>().empty() ||
         v["name"].get<std::string>().size() > 64) {
       return make_error(at + ".name: required, 1..64 characters");

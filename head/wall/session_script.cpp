@@ -51,14 +51,6 @@ Result<std::vector<OrbitSpec>> read_path(const nlohmann::json& v, const std::str
   return path;
 }
 
-Status check_keys(const nlohmann::json& j, std::initializer_list<std::string_view> allowed, const std::string& what) {
-  for (const auto& [key, v] : j.items()) {
-    if (std::find(allowed.begin(), allowed.end(), key) == allowed.end()) {
-      return make_error(what + "." + key + ": unknown key");
-    }
-  }
-  return ok_status();
-}
 
 Result<double> read_budget(const nlohmann::json& v, const std::string& what) {
   if (!v.is_number()) return make_error(what + ": must be a number of milliseconds");
@@ -172,7 +164,7 @@ Result<SessionScript> session_script_from_json(const nlohmann::json& j, const st
     return make_error(what + ": this is " + kind + ", not a session script (a volume, a camera and \"steps\": "
                       "docs/wall.md, session scripts)");
   }
-  if (auto s = check_keys(j, {"volume", "transfer_function", "camera", "params", "reference_params",
+  if (auto s = check_known_keys(j, {"volume", "transfer_function", "camera", "params", "reference_params",
                                "preview_width", "wall_image", "steps", "description", "budget_ms", "controller",
                                "controller_toggles", "refine_at_rest", "plot_on", "plot_rect", "plot_opacity"}, what); !s) {
     return s.error();
@@ -233,7 +225,7 @@ Result<SessionScript> session_script_from_json(const nlohmann::json& j, const st
     const auto& s = j["steps"][i];
     const std::string at = what + ".steps[" + std::to_string(i) + "]";
     if (!s.is_object()) return make_error(at + ": must be an object");
-    if (auto k = check_keys(s, {"name", "camera", "camera_path", "params", "transfer_function", "capture_reference",
+    if (auto k = check_known_keys(s, {"name", "camera", "camera_path", "params", "transfer_function", "capture_reference",
                                 "frames", "budget_ms", "plot_on"}, at);
         !k) {
       return k.error();

@@ -225,7 +225,10 @@ TEST_CASE("sweep views file: strict parsing", "[head.sweep]") {
   CHECK(views_error(bad).find("views.json.views[0].camera: expected orbit:AZ,EL[,DIST]") == 0);
   bad = small_views();
   bad["views"][0]["cam"] = "orbit:0,0";
-  CHECK(views_error(bad).find("views.json.views[0].cam: unknown key") == 0);
+  CHECK(views_error(bad).find("views.json.views[0].cam: unknown key (known: name, camera)") == 0);
+  bad = small_views();
+  bad["views"][0]["camra"] = "orbit:0,0";
+  CHECK(views_error(bad).find("views.json.views[0].camra: unknown key (did you mean 'camera'?") == 0);
   bad = small_views();
   bad["frames_per_setting"] = 0;
   CHECK(views_error(bad) == "views.json.frames_per_setting: must be a whole number in 1..1000");
