@@ -65,7 +65,8 @@ Result<GuiAction> action_from_json(const nlohmann::json& a, const std::string& a
                                      "aggregation", "colour", "brush", "clear_brushes", "export_csv",
                                      "export_plot", "bookmark", "recall", "tf_points", "tf_point", "tf_undo",
                                      "tf_redo", "export_tf", "export_tf_paraview", "density", "node_bands",
-                                     "wall_plot", "hold_budget", "refine_at_rest", "tune_budget"};
+                                     "wall_plot", "hold_budget", "refine_at_rest", "tune_budget",
+                                     "refinement_passes"};
   for (const auto& [key, value] : a.items()) {
     if (std::find(std::begin(keys), std::end(keys), key) == std::end(keys)) {
       return make_error(at + ": unknown key '" + key + "'");
@@ -192,6 +193,11 @@ Result<GuiAction> action_from_json(const nlohmann::json& a, const std::string& a
     auto b = bool_at(a, "node_bands", at);
     if (!b) return b.error();
     out.node_bands = *b;
+  }
+  if (a.contains("refinement_passes")) {
+    auto b = bool_at(a, "refinement_passes", at);
+    if (!b) return b.error();
+    out.refinement_passes = *b;
   }
   if (a.contains("brush")) {
     const auto& b = a["brush"];

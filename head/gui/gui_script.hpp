@@ -13,7 +13,9 @@
 // t1] along the axis, 0 = bottom, 1 = top}), clear_brushes, export_csv,
 // export_plot, bookmark (save the current view under a name), recall
 // (a bookmark's name), density ("auto" | "on" | "off"), node_bands (true |
-// false). Unknown keys are errors naming the action.
+// false), refinement_passes (true | false: draw the refinement passes at
+// rest, apart from the user's frames; hidden by default). Unknown keys are
+// errors naming the action.
 // Transfer-function editor (head/gui/tf_editor_model.hpp), applied in this
 // order within an action: tf (a preset or file, loaded into the editor),
 // tf_points (all points: [[v, r, g, b, a], ...], valid), tf_point (one edit:
@@ -59,6 +61,7 @@ struct GuiAction {
   std::optional<std::string> aggregation, colour;
   std::optional<std::string> density;  // "auto" | "on" | "off" (the plot's density mode)
   std::optional<bool> node_bands;      // the wall's and the outlier nodes' bands
+  std::optional<bool> refinement_passes;  // the plot draws refinement passes at rest
   // wall_plot: {"on": [ids], "rect": [x, y, w, h], "opacity": a, "shown": b}, each optional.
   struct WallPlot {
     std::optional<std::vector<std::string>> on;

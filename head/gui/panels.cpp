@@ -234,6 +234,11 @@ PlotRequest plot_panel(pcp::PcpModel& model, ViewSettings& view) {
   if (ImGui::RadioButton("colour by node", &colour, 0)) model.set_colour_mode(pcp::ColourMode::ByNode);
   ImGui::SameLine();
   if (ImGui::RadioButton("chronological", &colour, 1)) model.set_colour_mode(pcp::ColourMode::Chronological);
+  bool refinement = model.show_refinement();
+  if (ImGui::Checkbox("refinement passes", &refinement)) model.set_show_refinement(refinement);
+  if (ImGui::IsItemHovered()) {
+    ImGui::SetTooltip("the passes a held budget refines at rest, in slate under your own frames (hidden: only yours)");
+  }
   req.export_png = ImGui::Button("export plot PNG");
   ImGui::SameLine();
   req.export_csv = ImGui::Button("export selected CSV");

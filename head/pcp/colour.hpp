@@ -19,6 +19,9 @@ std::span<const Rgba> node_palette();
 Rgba node_colour(std::size_t node_index);
 // Lines of the whole wall (global aggregation) when colouring by node.
 inline constexpr Rgba kWallColour{0.92f, 0.92f, 0.92f, 1.0f};
+// Refinement passes at rest, in either colour mode: a faint slate under the
+// user's frames, so the setting the user chose stays the line that stands out.
+inline constexpr Rgba kRefinementColour{0.50f, 0.56f, 0.66f, 0.40f};
 
 // s in [0, 1]: 0 = oldest (dark blue) ... 1 = newest (yellow); clamped.
 Rgba chronological_colour(double s);

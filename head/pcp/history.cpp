@@ -85,6 +85,7 @@ PcpLine aggregate_frame(std::span<const HistoryEntry* const> es) {
   line.frame_id = first.frame_id;
   line.params = first.params;
   line.node_count = es.size();
+  line.refinement = is_refinement(first);
   line.values = first.values;  // the parameter axes; the rest is overwritten
   for (const auto* e : es)
     if (!same_params(e->params, first.params)) line.mixed = true;
@@ -123,9 +124,15 @@ PcpLine aggregate_frame(std::span<const HistoryEntry* const> es) {
 
 PcpHistory::PcpHistory(std::size_t frames) : frames_(std::max<std::size_t>(1, frames)) {}
 
+bool is_refinement(const HistoryEntry& entry) { return !std::isnan(at(entry, AxisId::RefinePass)); }
+
 AddOutcome PcpHistory::add(const HistoryEntry& entry) {
-  if (entry.node >= nodes_.size()) nodes_.resize(entry.node + 1);
-  auto& list = nodes_[entry.node];
+  return add_to(is_refinement(entry) ? refine_ : nodes_, entry);
+}
+
+AddOutcome PcpHistory::add_to(PerNode& lists, const HistoryEntry& entry) {
+  if (entry.node >= lists.size()) lists.resize(entry.node + 1);
+  auto& list = lists[entry.node];
   auto it = std::lower_bound(list.begin(), list.end(), entry.frame_id,
                              [](const HistoryEntry& e, std::uint64_t f) { return e.frame_id < f; });
   if (it != list.end() && it->frame_id == entry.frame_id) {
@@ -144,19 +151,27 @@ AddOutcome PcpHistory::add(const HistoryEntry& entry) {
 
 void PcpHistory::set_frames(std::size_t n) {
   frames_ = std::max<std::size_t>(1, n);
-  for (auto& list : nodes_)
-    if (list.size() > frames_) list.erase(list.begin(), list.begin() + static_cast<std::ptrdiff_t>(list.size() - frames_));
+  for (PerNode* lists : {&nodes_, &refine_})
+    for (auto& list : *lists)
+      if (list.size() > frames_) list.erase(list.begin(), list.begin() + static_cast<std::ptrdiff_t>(list.size() - frames_));
 }
 
 void PcpHistory::clear() {
   nodes_.clear();
+  refine_.clear();
   dropped_old_ = 0;
   replaced_ = 0;
 }
 
 std::size_t PcpHistory::size() const {
-  std::size_t n = 0;
+  std::size_t n = refinement_size();
   for (const auto& list : nodes_) n += list.size();
+  return n;
+}
+
+std::size_t PcpHistory::refinement_size() const {
+  std::size_t n = 0;
+  for (const auto& list : refine_) n += list.size();
   return n;
 }
 
@@ -165,39 +180,40 @@ std::span<const HistoryEntry> PcpHistory::node_entries(std::size_t node) const {
   return nodes_[node];
 }
 
-std::vector<PcpLine> PcpHistory::per_node_lines() const {
+std::span<const HistoryEntry> PcpHistory::refinement_entries(std::size_t node) const {
+  if (node >= refine_.size()) return {};
+  return refine_[node];
+}
+
+std::vector<PcpLine> PcpHistory::per_node_lines(bool with_refinement) const {
   std::vector<PcpLine> lines;
-  per_node_lines_into(lines);
+  per_node_lines_into(lines, with_refinement);
   return lines;
 }
 
-void PcpHistory::per_node_lines_into(std::vector<PcpLine>& lines) const {
-  // Each node's list is sorted by frame: a k-way merge by (frame, node)
-  // costs n log(nodes), a sort of all n log n (at 1e5 lines: 7 vs 17).
-  std::vector<const HistoryEntry*> all;
-  all.reserve(size());
+namespace {
+
+// Each node's list is sorted by frame: a k-way merge by (frame, node)
+// costs n log(nodes), a sort of all n log n (at 1e5 lines: 7 vs 17).
+void merge_by_frame(const std::vector<std::vector<HistoryEntry>>& nodes, std::vector<const HistoryEntry*>& all) {
   using Head = std::pair<std::uint64_t, std::size_t>;  // (frame, node): the order of the lines
   std::priority_queue<Head, std::vector<Head>, std::greater<>> heads;
-  std::vector<std::size_t> next(nodes_.size(), 0);
-  for (std::size_t n = 0; n < nodes_.size(); ++n)
-    if (!nodes_[n].empty()) heads.push({nodes_[n][0].frame_id, n});
+  std::vector<std::size_t> next(nodes.size(), 0);
+  for (std::size_t n = 0; n < nodes.size(); ++n)
+    if (!nodes[n].empty()) heads.push({nodes[n][0].frame_id, n});
   while (!heads.empty()) {
     const std::size_t n = heads.top().second;
     heads.pop();
-    all.push_back(&nodes_[n][next[n]]);
-    if (++next[n] < nodes_[n].size()) heads.push({nodes_[n][next[n]].frame_id, n});
-  }
-  lines.resize(all.size());
-  for (std::size_t i = 0; i < all.size(); ++i) {
-    const HistoryEntry& e = *all[i];
-    lines[i] = {e.node, e.frame_id, e.values, e.params, false, 1};
+    all.push_back(&nodes[n][next[n]]);
+    if (++next[n] < nodes[n].size()) heads.push({nodes[n][next[n]].frame_id, n});
   }
 }
 
-std::vector<PcpLine> PcpHistory::global_lines() const {
+// One wall line per frame of `nodes`, the newest `frames` of them, oldest first.
+void append_wall_lines(const std::vector<std::vector<HistoryEntry>>& nodes, std::size_t frames,
+                       std::vector<PcpLine>& out) {
   std::vector<const HistoryEntry*> all;
-  all.reserve(size());
-  for (const auto& list : nodes_)  // node order, so a frame's entries stay in node order
+  for (const auto& list : nodes)  // node order, so a frame's entries stay in node order
     for (const auto& e : list) all.push_back(&e);
   std::stable_sort(all.begin(), all.end(),
                    [](const HistoryEntry* a, const HistoryEntry* b) { return a->frame_id < b->frame_id; });
@@ -208,22 +224,46 @@ std::vector<PcpLine> PcpHistory::global_lines() const {
     lines.push_back(aggregate_frame(std::span<const HistoryEntry* const>(all.data() + i, j - i)));
     i = j;
   }
-  if (lines.size() > frames_) lines.erase(lines.begin(), lines.begin() + static_cast<std::ptrdiff_t>(lines.size() - frames_));
+  const std::size_t skip = lines.size() > frames ? lines.size() - frames : 0;
+  out.insert(out.end(), std::make_move_iterator(lines.begin() + static_cast<std::ptrdiff_t>(skip)),
+             std::make_move_iterator(lines.end()));
+}
+
+}  // namespace
+
+void PcpHistory::per_node_lines_into(std::vector<PcpLine>& lines, bool with_refinement) const {
+  std::vector<const HistoryEntry*> all;
+  all.reserve(with_refinement ? size() : size() - refinement_size());
+  if (with_refinement) merge_by_frame(refine_, all);
+  merge_by_frame(nodes_, all);
+  lines.resize(all.size());
+  for (std::size_t i = 0; i < all.size(); ++i) {
+    const HistoryEntry& e = *all[i];
+    lines[i] = {e.node, e.frame_id, e.values, e.params, false, 1, is_refinement(e)};
+  }
+}
+
+std::vector<PcpLine> PcpHistory::global_lines(bool with_refinement) const {
+  std::vector<PcpLine> lines;
+  if (with_refinement) append_wall_lines(refine_, frames_, lines);
+  append_wall_lines(nodes_, frames_, lines);
   return lines;
 }
 
 void PcpHistory::renumber_nodes(std::span<const std::size_t> new_index) {
-  std::vector<std::vector<HistoryEntry>> out;
-  for (std::size_t old = 0; old < nodes_.size(); ++old) {
-    const std::size_t to = old < new_index.size() ? new_index[old] : old;
-    if (to >= out.size()) out.resize(to + 1);
-    out[to] = std::move(nodes_[old]);
-    for (auto& e : out[to]) {
-      e.node = to;
-      e.values[index_of(AxisId::Node)] = static_cast<double>(to);
+  for (PerNode* lists : {&nodes_, &refine_}) {
+    PerNode out;
+    for (std::size_t old = 0; old < lists->size(); ++old) {
+      const std::size_t to = old < new_index.size() ? new_index[old] : old;
+      if (to >= out.size()) out.resize(to + 1);
+      out[to] = std::move((*lists)[old]);
+      for (auto& e : out[to]) {
+        e.node = to;
+        e.values[index_of(AxisId::Node)] = static_cast<double>(to);
+      }
     }
+    *lists = std::move(out);
   }
-  nodes_ = std::move(out);
 }
 
 }  // namespace voltune::pcp

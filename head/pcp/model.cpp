@@ -108,6 +108,12 @@ std::optional<std::size_t> PcpModel::node_index(std::string_view id) const {
   return std::nullopt;
 }
 
+void PcpModel::set_show_refinement(bool show) {
+  if (show == show_refinement_) return;
+  show_refinement_ = show;
+  invalidate();
+}
+
 void PcpModel::set_aggregation(Aggregation a) {
   if (a == aggregation_) return;
   aggregation_ = a;
@@ -116,8 +122,8 @@ void PcpModel::set_aggregation(Aggregation a) {
 
 const std::vector<PcpLine>& PcpModel::lines() const {
   if (lines_dirty_) {
-    if (aggregation_ == Aggregation::PerNode) history_.per_node_lines_into(lines_);  // reuses the buffer
-    else lines_ = history_.global_lines();
+    if (aggregation_ == Aggregation::PerNode) history_.per_node_lines_into(lines_, show_refinement_);  // reuses the buffer
+    else lines_ = history_.global_lines(show_refinement_);
     lines_dirty_ = false;
   }
   return lines_;
@@ -279,18 +285,19 @@ std::vector<Rgba> PcpModel::line_colours() const {
   std::vector<Rgba> colours(ls.size());
   if (colour_mode_ == ColourMode::ByNode) {
     for (std::size_t i = 0; i < ls.size(); ++i)
-      colours[i] = ls[i].node == kNoNode ? kWallColour : node_colour(ls[i].node);
+      colours[i] = ls[i].refinement ? kRefinementColour : ls[i].node == kNoNode ? kWallColour : node_colour(ls[i].node);
     return colours;
   }
   std::vector<std::uint64_t> frames;
   frames.reserve(ls.size());
-  for (const auto& l : ls) frames.push_back(l.frame_id);
+  for (const auto& l : ls)  // passes are newer than the user's last frame but must not take its "newest" colour
+    if (!l.refinement) frames.push_back(l.frame_id);
   std::sort(frames.begin(), frames.end());
   frames.erase(std::unique(frames.begin(), frames.end()), frames.end());
   const double denom = frames.size() > 1 ? static_cast<double>(frames.size() - 1) : 0.0;
   for (std::size_t i = 0; i < ls.size(); ++i) {
     const auto rank = static_cast<double>(std::lower_bound(frames.begin(), frames.end(), ls[i].frame_id) - frames.begin());
-    colours[i] = chronological_colour(denom > 0.0 ? rank / denom : 1.0);
+    colours[i] = ls[i].refinement ? kRefinementColour : chronological_colour(denom > 0.0 ? rank / denom : 1.0);
   }
   return colours;
 }

@@ -117,6 +117,13 @@ class PcpModel {
   const std::vector<std::string>& node_ids() const { return node_ids_; }
   std::optional<std::size_t> node_index(std::string_view id) const;
 
+  // Refinement passes at rest (records with a refine_pass): hidden by
+  // default; shown, they draw in kRefinementColour under the user's frames.
+  // Either way the newest frames of the user's own settings stay in the plot
+  // (the history keeps the two kinds apart, see history.hpp).
+  void set_show_refinement(bool show);
+  bool show_refinement() const { return show_refinement_; }
+
   void set_aggregation(Aggregation a);
   Aggregation aggregation() const { return aggregation_; }
   // The lines of the current aggregation, oldest frame first (cached; the
@@ -155,7 +162,7 @@ class PcpModel {
   // --- colour
   void set_colour_mode(ColourMode mode) { colour_mode_ = mode; }
   ColourMode colour_mode() const { return colour_mode_; }
-  // One colour per line of lines().
+  // One colour per line of lines() (refinement passes: kRefinementColour).
   std::vector<Rgba> line_colours() const;
 
   // --- brushes (data units); brushes on hidden axes are kept but do not select
@@ -207,6 +214,7 @@ class PcpModel {
   std::vector<HistoryEntry> held_;
   std::vector<std::string> node_ids_;
   Aggregation aggregation_ = Aggregation::PerNode;
+  bool show_refinement_ = false;
   ColourMode colour_mode_ = ColourMode::ByNode;
   std::vector<AxisId> order_;
   std::array<AxisSettings, kAxisCount> settings_{};

@@ -26,3 +26,15 @@ TEST_CASE("GUI scripts take the density mode and the node bands", "[gui.script]"
   CHECK_THAT(err(R"([{"frame": 0, "density": true}])"), Catch::Contains("density"));
   CHECK_THAT(err(R"([{"frame": 0, "node_bands": "yes"}])"), Catch::Contains("node_bands"));
 }
+
+TEST_CASE("GUI scripts toggle the plot's refinement passes", "[gui.script]") {
+  auto s = gui_script_from_json(json::parse(R"([{"frame": 2, "refinement_passes": true},
+                                                {"frame": 5, "refinement_passes": false}])"), "s.json");
+  REQUIRE(s);
+  REQUIRE(s->size() == 2);
+  CHECK((*s)[0].refinement_passes == true);
+  CHECK((*s)[1].refinement_passes == false);
+  auto bad = gui_script_from_json(json::parse(R"([{"frame": 0, "refinement_passes": "on"}])"), "s.json");
+  REQUIRE_FALSE(bad);
+  CHECK_THAT(bad.error().message, Catch::Contains("refinement_passes: expected true or false"));
+}
