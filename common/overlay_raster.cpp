@@ -122,6 +122,14 @@ void fill_panel(Canvas& cv, const Rgba8& c) {
 
 }  // namespace
 
+std::uint32_t overlay_text_width(std::string_view text, std::uint8_t scale) {
+  std::vector<char> s(text.begin(), text.end());
+  for (char& c : s)
+    if (c < 32 || c > 126) c = '?';  // as the overlay sends it
+  s.push_back('\0');
+  return static_cast<std::uint32_t>(stb_easy_font_width(s.data())) * scale;
+}
+
 OverlayDrawStats composite_overlay(const PlotOverlay& o, std::int64_t origin_x, std::int64_t origin_y,
                                    std::uint8_t* rgba, std::uint32_t width, std::uint32_t height) {
   OverlayDrawStats stats;

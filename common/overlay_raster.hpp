@@ -6,6 +6,7 @@
 // 100 lines x 12 axes touches ~1 % of a 2400x4096 tile (docs/wall.md).
 #include <cstddef>
 #include <cstdint>
+#include <string_view>
 
 #include "common/plot_overlay.hpp"
 
@@ -15,6 +16,11 @@ struct OverlayDrawStats {
   std::size_t pixels_blended = 0;  // pixel writes, counting overlaps
   bool touched = false;            // the rectangle meets the tile
 };
+
+// The size a text takes in the nodes' font at `scale` wall pixels per font
+// pixel: what the wall plot's label layout measures with.
+std::uint32_t overlay_text_width(std::string_view text, std::uint8_t scale);
+inline constexpr std::uint32_t overlay_line_height(std::uint8_t scale) { return 12u * scale; }
 
 // `rgba`: width x height RGBA8, rows top to bottom, the wall pixels
 // [origin_x, origin_x + width) x [origin_y, origin_y + height).

@@ -381,6 +381,7 @@ void GuiApp::apply_script() {
       extras_.density = *a.density == "on" ? DensityMode::On : *a.density == "off" ? DensityMode::Off : DensityMode::Auto;
     }
     if (a.node_bands) extras_.bands = *a.node_bands;
+    if (a.refinement_passes) model_.set_show_refinement(*a.refinement_passes);
     if (a.wall_plot) apply_wall_plot(*a.wall_plot);
     if (a.tune_budget) budget_.start_tune(*link_, *a.tune_budget);
     if (a.refine_at_rest) budget_.set_refine_at_rest(*link_, *a.refine_at_rest);
@@ -799,11 +800,14 @@ nlohmann::json GuiApp::final_stats(const GuiRenderer& renderer) const {
                          {"batched_releases", batch_.releases}, {"last_refresh_ms", batch_.last_refresh_ms},
                          {"density_bin_ms_last", pcp_view_.density().last_bin_ms()},
                          {"density_select_ms_last", pcp_view_.density().last_select_ms()},
-                         {"summary_ms_last", summary_.last_ms()}};
+                         {"summary_ms_last", summary_.last_ms()},
+                         {"refinement_rows", model_.history().refinement_size()},
+                         {"refinement_shown", model_.show_refinement()}};
   for (const auto& o : summary_.outliers().outliers) {
     stats["plot_scale"]["outliers"].push_back({{"node", model_.node_ids()[o.node]}, {"median", o.median},
                                                {"ratio", o.ratio}, {"score", o.score}});
   }
+  stats["plot_labels"] = {{"shown", pcp_view_.labels_shown()}, {"dropped", pcp_view_.labels_dropped()}};
   stats["plot_layer"] = {{"used", layered_}, {"rebuilds", pcp_view_.layer_rebuilds()},
                          {"renders", renderer.layer_renders()}, {"gui_frames", loop_.gui_frames}};
   return stats;

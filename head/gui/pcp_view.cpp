@@ -1,6 +1,7 @@
 #include "head/gui/pcp_view.hpp"
 
 #include "head/gui/pcp_density_view.hpp"
+#include "head/pcp/label_layout.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -19,6 +20,7 @@ constexpr ImU32 kTickColour = IM_COL32(200, 200, 200, 200);
 constexpr ImU32 kBandColour = IM_COL32(120, 120, 140, 70);
 constexpr ImU32 kBrushColour = IM_COL32(255, 220, 90, 90);
 constexpr ImU32 kBrushEdge = IM_COL32(255, 220, 90, 220);
+constexpr ImU32 kBandText = IM_COL32(170, 170, 190, 255);
 constexpr float kAxisGrab = 9.0f;  // px either side of an axis that count as "on" it
 
 // FNV-1a over what the line layer shows.
@@ -118,21 +120,21 @@ double PcpView::draw(pcp::PcpModel& model, const PcpViewStyle& style, bool layer
   const bool hovered = ImGui::IsItemHovered();
   const float text_h = ImGui::GetTextLineHeight();
 
-  pcp::Margins margins;
-  margins.left = 44.0f;
-  // Tick labels sit left of their axis: the first axis needs room for its widest one (node ids).
-  if (const auto visible = model.visible_axes(); !visible.empty() && visible.front() == pcp::AxisId::Node) {
-    for (const auto& id : model.node_ids()) margins.left = std::max(margins.left, ImGui::CalcTextSize(id.c_str()).x + 12.0f);
-  }
-  margins.right = 30.0f;
-  margins.top = 2.0f * text_h + 8.0f;  // two rows of staggered axis labels
-  margins.bottom = 6.0f;
+  // Axes and every label laid out for this canvas (head/pcp/label_layout.hpp):
+  // the same layout the wall's overlay draws, measured in the window's font.
+  pcp::TextMeasure font;
+  font.line_height = text_h;
+  font.width = [](std::string_view s) { return ImGui::CalcTextSize(s.data(), s.data() + s.size()).x; };
+  pcp::PlotLabels plot_labels = pcp::layout_plot_labels(model, size.x, size.y, font);
+  const pcp::Margins margins = plot_labels.margins;
+  labels_shown_ = plot_labels.labels.size();
+  labels_dropped_ = plot_labels.dropped;
   density_shown_ = extras.wants_density(model.lines().size());
   rows_shown_ = model.lines().size();
   // Lines are laid out again only when what they show changed (at 2000
   // lines that is most of a redraw's cost); density mode lays out none.
   const LayoutKey lkey{model.revision(), model.brush_revision(), static_cast<int>(model.colour_mode()), size.x, size.y,
-                       margins.left};
+                       margins.left, margins.right, margins.top, margins.bottom};
   if (density_shown_) {
     density_.update(model);
     if (!lines_.empty()) lines_.clear();
@@ -141,7 +143,7 @@ double PcpView::draw(pcp::PcpModel& model, const PcpViewStyle& style, bool layer
     model.layout_into(lines_, size.x, size.y, margins);
     layout_key_ = lkey;
   }
-  axes_ = model.axes_layout(size.x, size.y, margins, 5);
+  axes_ = std::move(plot_labels.axes);
 
   ImDrawList* dl = ImGui::GetWindowDrawList();
   dl->PushClipRect(origin, ImVec2(origin.x + size.x, origin.y + size.y), true);
@@ -220,11 +222,7 @@ double PcpView::draw(pcp::PcpModel& model, const PcpViewStyle& style, bool layer
   for (std::size_t i = 0; i < axes_.size(); ++i) {
     const auto& a = axes_[i];
     dl->AddLine(at(a.x, a.y_top), at(a.x, a.y_bottom), kAxisColour, 1.5f);
-    for (const auto& t : a.ticks) {
-      dl->AddLine(at(a.x - 4.0f, t.y), at(a.x, t.y), kTickColour);
-      const ImVec2 ts = ImGui::CalcTextSize(t.label.c_str());
-      dl->AddText(at(a.x - 6.0f - ts.x, t.y - text_h * 0.5f), kTickColour, t.label.c_str());
-    }
+    for (const auto& t : a.ticks) dl->AddLine(at(a.x - 4.0f, t.y), at(a.x, t.y), kTickColour);
     const auto& brushes = model.brushes(a.id);
     for (std::size_t b = 0; b < a.brush_y.size(); ++b) {
       const auto [y0, y1] = a.brush_y[b];
@@ -239,14 +237,18 @@ double PcpView::draw(pcp::PcpModel& model, const PcpViewStyle& style, bool layer
         dl->AddRect(at(a.x - 7.0f, a.y_neg_infinite - hb), at(a.x + 7.0f, a.y_neg_infinite + hb), kBrushEdge);
       }
     }
-    // Staggered labels so neighbours do not overlap.
-    std::snprintf(buf, sizeof(buf), "%.*s%s%s", static_cast<int>(a.label.size()), a.label.data(),
-                  a.settings.scale == pcp::Scale::Log ? " (log)" : "", a.settings.inverted ? " ^v" : "");
-    const ImVec2 ls = ImGui::CalcTextSize(buf);
-    const float row = (i % 2 == 0) ? 2.0f : 2.0f + text_h + 2.0f;
-    const bool moving = drag_ == Drag::Move && drag_axis_ == static_cast<int>(i);
-    const float lx = moving ? ImGui::GetIO().MousePos.x - origin.x : a.x;
-    dl->AddText(at(lx - ls.x * 0.5f, row), moving ? kBrushEdge : kAxisColour, buf);
+  }
+  // Names, tick labels and band names where the layout put them; the name of
+  // an axis being dragged follows the mouse.
+  for (const auto& b : plot_labels.labels) {
+    const std::string& text = b.text;
+    if (b.role != pcp::LabelBox::Role::AxisName) {
+      dl->AddText(at(b.x, b.y), b.role == pcp::LabelBox::Role::Tick ? kTickColour : kBandText, text.c_str());
+      continue;
+    }
+    const bool moving = drag_ == Drag::Move && drag_axis_ == static_cast<int>(b.axis);
+    const float lx = moving ? ImGui::GetIO().MousePos.x - origin.x - b.w * 0.5f : b.x;
+    dl->AddText(at(lx, b.y), moving ? kBrushEdge : kAxisColour, text.c_str());
   }
   // The outlier nodes named at the right end of their median line.
   if (extras.bands && extras.summary != nullptr && !axes_.empty()) {
@@ -268,20 +270,6 @@ double PcpView::draw(pcp::PcpModel& model, const PcpViewStyle& style, bool layer
       dl->AddText(at(size.x - w - 2.0f, y), to_imgui(kOutlierColour), buf);
     }
   }
-  // Band names once, left of the first axis.
-  if (!axes_.empty()) {
-    const auto& a = axes_.front();
-    const ImU32 dimtext = IM_COL32(170, 170, 190, 255);
-    const float x = a.x - 40.0f;
-    if (!a.settings.inverted) {
-      dl->AddText(at(x, a.y_pos_infinite - text_h * 0.5f), dimtext, "+inf");
-      dl->AddText(at(x, a.y_above - text_h * 0.5f), dimtext, ">max");
-      dl->AddText(at(x, a.y_below - text_h * 0.5f), dimtext, "<min");
-      dl->AddText(at(x, a.y_neg_infinite - text_h * 0.5f), dimtext, "-inf");
-    }
-    dl->AddText(at(x, a.y_missing - text_h * 0.5f), dimtext, "NaN");
-  }
-
   // Interaction.
   const ImGuiIO& io = ImGui::GetIO();
   const float label_zone = origin.y + margins.top;

@@ -66,6 +66,9 @@ class PcpView {
   double last_ms() const { return last_ms_; }
   std::size_t lines_drawn() const { return rows_shown_; }
   bool density_shown() const { return density_shown_; }
+  // Labels of the last draw(): drawn, and left out for lack of room.
+  std::size_t labels_shown() const { return labels_shown_; }
+  std::size_t labels_dropped() const { return labels_dropped_; }
   const pcp::DensityModel& density() const { return density_; }
 
  private:
@@ -79,12 +82,13 @@ class PcpView {
   struct LayoutKey {
     std::uint64_t revision = ~0ull, brushes = ~0ull;
     int colour = -1;
-    float w = 0.0f, h = 0.0f, left = 0.0f;
+    float w = 0.0f, h = 0.0f, left = 0.0f, right = 0.0f, top = 0.0f, bottom = 0.0f;
     bool operator==(const LayoutKey&) const = default;
   } layout_key_;
   pcp::DensityModel density_;
   std::size_t rows_shown_ = 0;
   bool density_shown_ = false;
+  std::size_t labels_shown_ = 0, labels_dropped_ = 0;
   std::vector<pcp::AxisGeometry> axes_;
   std::vector<ImVec2> points_;
   ScreenRect canvas_;

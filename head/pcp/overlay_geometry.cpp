@@ -4,6 +4,8 @@
 #include <cmath>
 #include <string>
 
+#include "common/overlay_raster.hpp"
+
 namespace voltune::pcp {
 
 namespace {
@@ -27,7 +29,38 @@ OverlayPlacement default_placement(std::uint32_t wall_width, std::uint32_t wall_
   p.height = std::min(wall_height, std::max<std::uint32_t>(180, static_cast<std::uint32_t>(std::lround(1000 * s))));
   p.x = 0;
   p.y = static_cast<std::int32_t>((wall_height - p.height) / 2);
+  p.wall_width = wall_width;
+  p.wall_height = wall_height;
   return p;
+}
+
+std::uint8_t overlay_text_scale(std::uint32_t height) {
+  return static_cast<std::uint8_t>(std::clamp(std::lround(static_cast<float>(height) / 360.0f), 1L, 8L));
+}
+
+LabelArea overlay_label_area(const OverlayPlacement& p) {
+  LabelArea a{0.0f, 0.0f, static_cast<float>(p.width), static_cast<float>(p.height)};
+  if (p.wall_width > 0) {
+    a.x0 = static_cast<float>(std::max<std::int64_t>(0, -std::int64_t{p.x}));
+    a.x1 = static_cast<float>(std::clamp<std::int64_t>(std::int64_t{p.wall_width} - p.x, 0, p.width));
+  }
+  if (p.wall_height > 0) {
+    a.y0 = static_cast<float>(std::max<std::int64_t>(0, -std::int64_t{p.y}));
+    a.y1 = static_cast<float>(std::clamp<std::int64_t>(std::int64_t{p.wall_height} - p.y, 0, p.height));
+  }
+  return a;
+}
+
+PlotLabels overlay_labels(const PcpModel& model, const OverlayPlacement& placement) {
+  const std::uint8_t scale = overlay_text_scale(placement.height);
+  TextMeasure font;
+  font.line_height = static_cast<float>(overlay_line_height(scale));
+  font.width = [scale](std::string_view s) { return static_cast<float>(overlay_text_width(s, scale)); };
+  LabelStyle style;
+  style.gap = 2.0f * scale;
+  style.tick_length = 4.0f * scale;
+  return layout_plot_labels(model, static_cast<float>(placement.width), static_cast<float>(placement.height), font,
+                            overlay_label_area(placement), style);
 }
 
 PlotOverlay make_plot_overlay(const PcpModel& model, const OverlayPlacement& placement) {
@@ -39,38 +72,29 @@ PlotOverlay make_plot_overlay(const PcpModel& model, const OverlayPlacement& pla
   o.height = placement.height;
   o.opacity = placement.opacity;
   const auto w = static_cast<float>(placement.width), h = static_cast<float>(placement.height);
-  // Text in the node's font: 2 wall pixels per font pixel from 480 px of
-  // plot height up, glyphs ~12 font pixels tall.
-  const std::uint8_t scale = static_cast<std::uint8_t>(std::clamp(std::lround(h / 360.0f), 1L, 8L));
-  const float text_h = 12.0f * scale;
-  Margins m;
-  m.left = 12.0f * 6.0f * scale;  // room for the first axis' tick labels
-  m.right = 24.0f * scale;
-  m.top = 2.0f * text_h + 8.0f;
-  m.bottom = text_h;
+  const std::uint8_t scale = overlay_text_scale(placement.height);
+  const PlotLabels labels = overlay_labels(model, placement);
+  const Margins& m = labels.margins;
   const float line_w = std::max(1.0f, h / 500.0f);
   const auto point = [&](float x, float y) { return std::array<std::uint16_t, 2>{unit(x, w), unit(y, h)}; };
-  const auto text = [&](std::string s, float x, float y, Rgba8 c) {
-    if (s.size() > kMaxOverlayText) s.resize(kMaxOverlayText);
-    for (char& ch : s) if (ch < 32 || ch > 126) ch = '?';
-    if (o.texts.size() < kMaxOverlayTexts) o.texts.push_back({std::move(s), point(x, y), c, scale});
-  };
   // The axes first (they always fit), then the newest lines within what is
   // left of the message's limits, drawn oldest first as the GUI does (the
   // newest on top): a plot past the limits loses its oldest frames, never
   // the current one.
   std::vector<OverlayLine> axis_lines;
-  const Rgba8 axis{220, 220, 220, 255}, tick{200, 200, 200, 200};
-  std::size_t i = 0;
-  for (const AxisGeometry& a : model.axes_layout(w, h, m)) {
+  const Rgba8 axis{220, 220, 220, 255}, tick{200, 200, 200, 200}, band{170, 170, 190, 255};
+  for (const AxisGeometry& a : labels.axes) {
     axis_lines.push_back({axis, line_w, {point(a.x, a.y_top), point(a.x, a.y_bottom)}});
-    std::string label(a.label);
-    // Staggered in two rows so neighbours do not overlap.
-    text(label, a.x - 3.0f * scale * static_cast<float>(label.size()), (i++ % 2 == 0) ? 2.0f : 2.0f + text_h, axis);
     for (const TickGeometry& t : a.ticks) {
       axis_lines.push_back({tick, line_w, {point(a.x - 4.0f * scale, t.y), point(a.x, t.y)}});
-      text(t.label, a.x - 6.0f * scale * static_cast<float>(t.label.size() + 1), t.y - 0.5f * text_h, tick);
     }
+  }
+  for (const LabelBox& b : labels.labels) {
+    if (o.texts.size() == kMaxOverlayTexts) break;
+    std::string s = b.text.substr(0, kMaxOverlayText);
+    for (char& ch : s) if (ch < 32 || ch > 126) ch = '?';
+    const Rgba8 c = b.role == LabelBox::Role::AxisName ? axis : b.role == LabelBox::Role::Tick ? tick : band;
+    o.texts.push_back({std::move(s), point(b.x, b.y), c, scale});
   }
   const std::vector<PolylineGeometry> layout = model.layout(w, h, m);
   const std::size_t point_room = kMaxOverlayPoints - std::min(kMaxOverlayPoints, 2 * axis_lines.size());
