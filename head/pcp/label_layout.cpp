@@ -95,9 +95,8 @@ std::vector<std::string> abbreviations(std::string_view label) {
   };
   const Words w = split_words(label);
   if (w.words.size() > 1) {
-    std::size_t longest = 0;
-    for (const auto& word : w.words) longest = std::max(longest, word.size());
-    for (std::size_t k = longest; k >= 1; --k) {
+    // From four letters a word down: "imageFacto" reads worse than "imagFact".
+    for (std::size_t k = 4; k >= 1; --k) {
       std::string s;
       for (std::size_t i = 0; i < w.words.size(); ++i) {
         if (i > 0) s += w.separators[i - 1];
@@ -147,14 +146,14 @@ PlotLabels layout_plot_labels(const PcpModel& model, float width, float height, 
   }
 
   // Name rows: the fewest in which every name fits between its row's
-  // neighbours, at most a quarter of the height.
+  // neighbours, at most a third of the height.
   const std::size_t n = visible.size();
   const float span = std::max(0.0f, width - m.left - m.right);
   const float dx = n > 1 ? span / static_cast<float>(n - 1) : area_w;
   m.top = 0.0f;  // names are measured on the laid-out axes below
   out.axes = model.axes_layout(width, height, m, 5);
   for (const auto& a : out.axes) names.push_back(axis_name_text(a));
-  const auto rows_by_height = static_cast<std::size_t>(std::max(1.0f, std::floor(0.25f * area_h / (lh + gap))));
+  const auto rows_by_height = static_cast<std::size_t>(std::max(1.0f, std::floor(area_h / (3.0f * (lh + gap)))));
   const std::size_t max_rows = std::max<std::size_t>(1, std::min(style.max_name_rows, rows_by_height));
   std::size_t rows = max_rows;
   for (std::size_t r = 1; r <= max_rows; ++r) {

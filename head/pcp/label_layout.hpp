@@ -58,7 +58,8 @@ struct PlotLabels {
 std::string axis_name_text(const AxisGeometry& axis);
 
 // Shorter forms of a label, longest first, the label itself first: each
-// word cut to fewer letters ("imageFactor" -> "imaFac" -> "imFa" -> "iF"),
+// word cut to four letters or fewer ("imageFactor" -> "imagFact" -> "imaFac"
+// -> "imFa" -> "iF"),
 // a single word cut with a dot ("samples" -> "sampl." ... "sa.").
 std::vector<std::string> abbreviations(std::string_view label);
 

@@ -68,8 +68,9 @@ bool overlap(const LabelBox& a, const LabelBox& b) {
   return a.x < b.x + b.w && b.x < a.x + a.w && a.y < b.y + b.h && b.y < a.y + a.h;
 }
 
-// No two boxes overlap, every box inside `area`; every axis named.
-void check_labels(const PlotLabels& p, const LabelArea& area) {
+// No two boxes overlap, every box inside `area`; every axis named unless
+// there is not room for it (every axis of the model in a small window).
+void check_labels(const PlotLabels& p, const LabelArea& area, bool every_axis_named = true) {
   REQUIRE_FALSE(p.labels.empty());
   for (std::size_t i = 0; i < p.labels.size(); ++i) {
     const LabelBox& a = p.labels[i];
@@ -87,7 +88,7 @@ void check_labels(const PlotLabels& p, const LabelArea& area) {
   std::vector<bool> named(p.axes.size(), false);
   for (const auto& b : p.labels)
     if (b.role == LabelBox::Role::AxisName) named[b.axis] = true;
-  CHECK(std::count(named.begin(), named.end(), true) == static_cast<long>(p.axes.size()));
+  if (every_axis_named) CHECK(std::count(named.begin(), named.end(), true) == static_cast<long>(p.axes.size()));
 }
 
 std::size_t count_role(const PlotLabels& p, LabelBox::Role role) {
@@ -200,7 +201,9 @@ TEST_CASE("labels in small GUI windows", "[head.pcp.labels]") {
     INFO("window " << w << "x" << h);
     for (const PcpModel* m : {&model, &every}) {
       const PlotLabels p = layout_plot_labels(*m, w, h, imgui_default_font());
-      check_labels(p, LabelArea{0.0f, 0.0f, w, h});
+      // Every one of the model's axes in a window this small: some stay unnamed (hover names them).
+      const bool room_for_all = m == &model || w >= 640.0f;
+      check_labels(p, LabelArea{0.0f, 0.0f, w, h}, room_for_all);
       // The lines are laid out with the same margins: the axes sit inside the plot.
       for (const auto& a : p.axes) {
         CHECK(a.x > 0.0f);
@@ -237,4 +240,53 @@ TEST_CASE("the nodes' font measures what it draws", "[head.pcp.labels]") {
   }
   CHECK(inked > 100);
   CHECK(outside == 0);
+}
+
+TEST_CASE("what the label layout keeps at each size (printed, not asserted)", "[head.pcp.labels]") {
+  const PcpModel model = wall_model();
+  const auto report = [](const char* what, const PlotLabels& p) {
+    std::size_t names = 0, abbreviated = 0;
+    for (const auto& b : p.labels) {
+      if (b.role != LabelBox::Role::AxisName) continue;
+      ++names;
+      if (b.text != axis_name_text(p.axes[b.axis])) ++abbreviated;
+    }
+    WARN(what << ": " << p.axes.size() << " axes, " << names << " named (" << abbreviated << " abbreviated) in "
+              << p.name_rows << " row(s); " << count_role(p, LabelBox::Role::Tick) << " tick labels, "
+              << count_role(p, LabelBox::Role::Band) << " band names; " << p.dropped << " left out");
+  };
+  report("local wall 320x180", overlay_labels(model, default_placement(1080, 410)));
+  report("paper wall 1760x1000", overlay_labels(model, default_placement(10800, 4096)));
+  report("GUI 640x300", layout_plot_labels(model, 640.0f, 300.0f, imgui_default_font()));
+  report("GUI 1280x400", layout_plot_labels(model, 1280.0f, 400.0f, imgui_default_font()));
+}
+
+TEST_CASE("the local wall's tiles together draw every label whole", "[head.pcp.labels]") {
+  // configs/local-5x1.json: five 240x410 tiles, 30 px blend zones. Each node
+  // draws the part of the overlay on its tile; wherever a tile covers a wall
+  // pixel it shows what one picture of the whole wall shows there, so no
+  // label is cut at a tile's edge.
+  const PcpModel model = wall_model();
+  OverlayPlacement place = default_placement(1080, 410);
+  place.x = 150;  // across the seams of three tiles
+  const PlotOverlay o = make_plot_overlay(model, place);
+  constexpr std::uint32_t kW = 1080, kH = 410, kTile = 240, kStep = 210;
+  std::vector<std::uint8_t> wall(std::size_t{kW} * kH * 4, 0);
+  composite_overlay(o, 0, 0, wall.data(), kW, kH);
+  std::size_t differing = 0, compared = 0;
+  for (std::uint32_t tx = 0; tx + kTile <= kW; tx += kStep) {
+    std::vector<std::uint8_t> tile(std::size_t{kTile} * kH * 4, 0);
+    composite_overlay(o, tx, 0, tile.data(), kTile, kH);
+    for (std::uint32_t y = 0; y < kH; ++y) {
+      for (std::uint32_t x = 0; x < kTile; ++x) {
+        for (int c = 0; c < 3; ++c) {
+          const int a = tile[4 * (std::size_t{y} * kTile + x) + c], b = wall[4 * (std::size_t{y} * kW + tx + x) + c];
+          ++compared;
+          if (std::abs(a - b) > 1) ++differing;
+        }
+      }
+    }
+  }
+  CHECK(compared == std::size_t{5} * kTile * kH * 3);
+  CHECK(differing == 0);
 }
