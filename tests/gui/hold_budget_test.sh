@@ -6,6 +6,8 @@
 # chose it), frame times come down; then, still held, "refine at rest" on:
 # the wall at rest refines (records of refinement passes, pass after pass,
 # issue 15.3); after letting go the records carry the user's setting again.
+# The plot shows the passes (refinement_passes: they are hidden by default),
+# so the exported selection holds them.
 # Usage: hold_budget_test.sh HEAD DISPLAY SRC
 set -euo pipefail
 head_bin=$1
@@ -15,7 +17,8 @@ src=$3
 . "$src/tests/gui/gui_test_setup.sh"
 gui_test_setup gui.hold_budget "$src"
 cat > "$work/script.json" <<JSON
-[{"frame": 0, "params": {"sampleDist": 0.5, "imageFactor": 1}, "history": 60, "refine_at_rest": false},
+[{"frame": 0, "params": {"sampleDist": 0.5, "imageFactor": 1}, "history": 60, "refine_at_rest": false,
+  "refinement_passes": true},
  {"frame": 3, "hold_budget": 8},
  {"frame": 12, "refine_at_rest": true},
  {"frame": 24, "hold_budget": false},
