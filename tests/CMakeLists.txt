@@ -88,7 +88,9 @@ set_tests_properties(sweep.e2e PROPERTIES TIMEOUT 300 LABELS "sweep;wall")
 # the local wall under Xvfb with lavapipe, screenshot checked (label gui).
 file(GLOB test_gui_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/gui/*.cpp")
 add_executable(test_gui ${test_gui_sources} wall/fake_peers.cpp)
-target_link_libraries(test_gui PRIVATE voltune_gui_model voltune_test_support voltune_catch_main voltune_warnings)
+# voltune_imgui_backends for Dear ImGui itself: test_pcp_labels_imgui measures labels in its font.
+target_link_libraries(test_gui PRIVATE voltune_gui_model voltune_imgui_backends voltune_test_support voltune_catch_main
+                      voltune_warnings)
 catch_discover_tests(test_gui EXTRA_ARGS -w NoTests PROPERTIES TIMEOUT 60 LABELS gui)
 add_test(NAME gui.demo COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/gui/gui_demo_test.sh"
          $<TARGET_FILE:voltune-head> $<TARGET_FILE:voltune-display> "${PROJECT_SOURCE_DIR}")
