@@ -1,5 +1,6 @@
 #include "common/metric_record.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -169,6 +170,9 @@ json to_json(const MetricRecord& r) {
       {"mssim_scales", optional_json(r.mssim_scales)},
       {"reference", r.reference},
       {"reference_ms", optional_json(r.reference_ms)},
+      {"tf_fingerprint", r.tf_fingerprint},
+      {"reference_tf", r.reference_tf},
+      {"reference_pending", r.reference_pending},
       {"frames", r.frames},
       {"frame_ms_min", optional_json(r.frame_ms_min)},
       {"frame_ms_max", optional_json(r.frame_ms_max)},
@@ -243,6 +247,9 @@ Result<MetricRecord> metric_record_from_json(const json& j, const std::string& w
   if (f.has("predicted_ms")) r.predicted_ms = f.measured_or_null("predicted_ms");
   if (f.has("refine_pass")) r.refine_pass = f.uint_or_null("refine_pass");
   if (f.has("refine_passes")) r.refine_passes = f.uint_or_null("refine_passes");
+  if (f.has("tf_fingerprint")) r.tf_fingerprint = f.string("tf_fingerprint", 0, kText);
+  if (f.has("reference_tf")) r.reference_tf = f.string("reference_tf", 0, kText);
+  if (f.has("reference_pending")) r.reference_pending = f.boolean("reference_pending");
   if (r.refine_pass.has_value() != r.refine_passes.has_value() ||
       (r.refine_pass && *r.refine_pass >= *r.refine_passes)) {
     return make_error(what + ": refine_pass must be below refine_passes, and both set or both null");
@@ -289,6 +296,12 @@ class RangeCheck {
   }
   std::optional<std::string> error_;
 };
+
+// Empty, or tf_fingerprint_hex()'s 16 lowercase hex digits.
+bool is_fingerprint(const std::string& s) {
+  if (s.empty()) return true;
+  return s.size() == 16 && std::all_of(s.begin(), s.end(), [](char c) { return (c >= '0' && c <= '9') || (c >= 'a' && c <= 'f'); });
+}
 
 }  // namespace
 
@@ -338,6 +351,13 @@ Status check_wire_ranges(const MetricRecord& r) {
   c.number("ssim", r.ssim, -1.0, 1.0);
   c.require(!r.mssim_scales || (*r.mssim_scales >= 0 && *r.mssim_scales <= 5), "mssim_scales: must be in 0..5");
   c.number("reference_ms", r.reference_ms, 0.0, kMaxMs);
+  c.require(is_fingerprint(r.tf_fingerprint), "tf_fingerprint: must be empty or 16 hex digits");
+  c.require(is_fingerprint(r.reference_tf), "reference_tf: must be empty or 16 hex digits");
+  // Quality is measured against a reference of the frame's own TF only.
+  c.require(!r.psnr || r.reference_tf.empty() || r.tf_fingerprint.empty() || r.reference_tf == r.tf_fingerprint,
+            "reference_tf: the quality is against another transfer function's reference (" + r.reference_tf +
+                ", the frame's is " + r.tf_fingerprint + ")");
+  c.require(!(r.reference_pending && r.psnr), "reference_pending: set while the record has quality");
   c.require(r.frames >= 1 && r.frames <= 1'000'000, "frames: must be in 1..1000000");
   c.number("frame_ms_min", r.frame_ms_min, 0.0, kMaxMs);
   c.number("frame_ms_max", r.frame_ms_max, 0.0, kMaxMs);

@@ -68,6 +68,14 @@ struct MetricRecord {
   std::optional<int> mssim_scales;  // 5, fewer for small images (weights renormalised), 0 = global SSIM
   std::string reference;         // what the quality was measured against (cache key or file)
   std::optional<double> reference_ms;  // time the reference render took
+  // Which transfer function the frame and its reference were rendered with
+  // (tf_fingerprint(), 16 hex digits): quality is only ever measured against a
+  // reference of the frame's own TF, and these let a reader check that.
+  std::string tf_fingerprint;    // the frame's TF (empty: written before the field existed)
+  std::string reference_tf;      // the reference's TF (empty without quality)
+  // The reference of this view is being rendered in the background (after a
+  // TF edit): quality is absent until it lands, not missing for good.
+  bool reference_pending = false;
 
   // repeated renders of one view (render --repeat): statistics over `frames`
   std::uint32_t frames = 1;

@@ -146,7 +146,7 @@ const std::vector<Column>& columns() {
     out.insert(out.end(), std::begin(kAfterParams), std::end(kAfterParams));
     // Later parameters and fields in the order they were added: the
     // parameters that predate predicted_ms, predicted_ms, refine_pass(es), then any parameter
-    // the table gains after it.
+    // the table gained after it, then the reference's TF fields.
     constexpr std::string_view kBeforePredicted[] = {"opacityTable", "preintegrated"};
     const auto listed = [](const auto& list, std::string_view key) {
       return std::find(std::begin(list), std::end(list), key) != std::end(list);
@@ -158,6 +158,11 @@ const std::vector<Column>& columns() {
     for (const auto& row : render_param_table()) {
       if (!listed(kV1ParamOrder, row.key) && !listed(kBeforePredicted, row.key)) add_param_columns(row, out);
     }
+    // Which TF the frame and its reference were rendered with, and whether
+    // the reference is still being rendered (added after every parameter so far).
+    out.push_back({"tf_fingerprint", ""});
+    out.push_back({"reference_tf", ""});
+    out.push_back({"reference_pending", ""});
     return out;
   }();
   return all;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <map>
 #include <optional>
 
@@ -59,6 +60,12 @@ std::uint64_t tf_fingerprint(const TransferFunction& tf) {
     h *= 0x100000001b3ull;  // FNV prime
   }
   return h;
+}
+
+std::string tf_fingerprint_hex(const TransferFunction& tf) {
+  char hex[17];
+  std::snprintf(hex, sizeof(hex), "%016llx", static_cast<unsigned long long>(tf_fingerprint(tf)));
+  return hex;
 }
 
 Status validate(const TransferFunction& tf, const std::string& what) {

@@ -40,6 +40,8 @@ struct TransferFunction {
 // 2^-64 chance); tells transfer functions apart in records (head/gui's editor
 // names an edited TF BASE*XXXXXXXX after its first 8 hex digits).
 std::uint64_t tf_fingerprint(const TransferFunction& tf);
+// The same as 16 hex digits, as records carry it.
+std::string tf_fingerprint_hex(const TransferFunction& tf);
 
 // Checks ordering and ranges; the message names `what` and the point.
 Status validate(const TransferFunction& tf, const std::string& what);

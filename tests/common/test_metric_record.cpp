@@ -75,6 +75,8 @@ MetricRecord full_record() {
   r.predicted_ms = 11.5;
   r.refine_pass = 3;
   r.refine_passes = 16;
+  r.tf_fingerprint = "00ff00ff00ff00ff";
+  r.reference_tf = "00ff00ff00ff00ff";
   return r;
 }
 
@@ -161,6 +163,9 @@ void check_same(const MetricRecord& a, const MetricRecord& b) {
   CHECK(a.predicted_ms == b.predicted_ms);
   CHECK(a.refine_pass == b.refine_pass);
   CHECK(a.refine_passes == b.refine_passes);
+  CHECK(a.tf_fingerprint == b.tf_fingerprint);
+  CHECK(a.reference_tf == b.reference_tf);
+  CHECK(a.reference_pending == b.reference_pending);
 }
 
 // The error message of reading `j`, or "" when it reads.
@@ -211,7 +216,8 @@ TEST_CASE("The metric record JSON has exactly the documented keys", "[common.rec
       "tile", "lowres", "params", "time_ms", "upscale_ms", "frame_ms", "breakdown", "util", "util_source",
       "rays", "samples", "non_empty", "ert_rays", "ert_percent", "td", "iterations", "psnr", "mssim", "ssim",
       "mssim_scales", "reference", "reference_ms", "frames", "frame_ms_min", "frame_ms_max", "time_ms_min",
-      "time_ms_max", "predicted_ms", "refine_pass", "refine_passes"};
+      "time_ms_max", "predicted_ms", "refine_pass", "refine_passes", "tf_fingerprint", "reference_tf",
+      "reference_pending"};
   const json j = to_json(full_record());
   std::set<std::string> keys;
   for (const auto& item : j.items()) keys.insert(item.key());
@@ -433,4 +439,40 @@ TEST_CASE("refine_pass and refine_passes: both or neither, the pass below the co
   const auto s = check_wire_ranges(wire);
   REQUIRE_FALSE(s.ok());
   CHECK(s.error().message.find("refine_passes <= 64") != std::string::npos);
+}
+
+TEST_CASE("The reference TF fields: absent in older records, and quality only against the frame's own TF", "[common.record]") {
+  json j = to_json(full_record());
+  for (const char* key : {"tf_fingerprint", "reference_tf", "reference_pending"}) j.erase(key);  // an older record
+  const auto old = metric_record_from_json(j, "src:1");
+  REQUIRE(old.ok());
+  CHECK(old->tf_fingerprint.empty());
+  CHECK(old->reference_tf.empty());
+  CHECK_FALSE(old->reference_pending);
+  CHECK(error_of(with(full_record(), json::json_pointer("/reference_pending"), "yes")).find("reference_pending") !=
+        std::string::npos);
+
+  MetricRecord wire;
+  wire.frame_id = 1;
+  wire.view = {240, 410, {0, 0, 240, 410}};
+  wire.lowres = low_res_grid(wire.view, 1.0);
+  wire.tf_fingerprint = "0123456789abcdef";
+  wire.reference_pending = true;  // no quality yet
+  CHECK(check_wire_ranges(wire).ok());
+  wire.reference_pending = false;
+  wire.psnr = 30.0;
+  wire.reference_tf = wire.tf_fingerprint;
+  CHECK(check_wire_ranges(wire).ok());
+  const auto message = [&] {
+    const auto s = check_wire_ranges(wire);
+    return s.ok() ? std::string() : s.error().message;
+  };
+  wire.reference_tf = "fedcba9876543210";  // another TF's reference
+  CHECK_THAT(message(), Catch::Contains("reference_tf: the quality is against another transfer function's reference"));
+  wire.reference_tf = wire.tf_fingerprint;
+  wire.reference_pending = true;
+  CHECK_THAT(message(), Catch::Contains("reference_pending"));
+  wire.reference_pending = false;
+  wire.tf_fingerprint = "0123456789ABCDEF";
+  CHECK_THAT(message(), Catch::Contains("tf_fingerprint: must be empty or 16 hex digits"));
 }

@@ -42,6 +42,10 @@ nlohmann::json with_later_params(nlohmann::json j) {
   if (!j.contains("predicted_ms")) j["predicted_ms"] = nullptr;
   if (!j.contains("refine_pass")) j["refine_pass"] = nullptr;
   if (!j.contains("refine_passes")) j["refine_passes"] = nullptr;
+  // The reference TF fields: empty, and not pending.
+  if (!j.contains("tf_fingerprint")) j["tf_fingerprint"] = "";
+  if (!j.contains("reference_tf")) j["reference_tf"] = "";
+  if (!j.contains("reference_pending")) j["reference_pending"] = false;
   return j;
 }
 
@@ -96,8 +100,9 @@ TEST_CASE("Record v1 files export to the CSV they exported to then", "[common.re
   REQUIRE(read.ok());
   const std::string out = (std::filesystem::temp_directory_path() / "voltune_fixture.csv").string();
   REQUIRE(write_csv(out, read->records).ok());
-  check_v1_prefix(slurp(out), slurp(kFixtures + "/wall-session.csv"), ",params.opacityTable,params.preintegrated,predicted_ms,refine_pass,refine_passes");
-  // the v1 frames' opacityTable, preintegrated, and no prediction or refinement pass
-  CHECK(slurp(out).find(",false,false,,,\n") != std::string::npos);
+  check_v1_prefix(slurp(out), slurp(kFixtures + "/wall-session.csv"), ",params.opacityTable,params.preintegrated,predicted_ms,refine_pass,refine_passes,"
+                   "tf_fingerprint,reference_tf,reference_pending");
+  // the v1 frames' opacityTable, preintegrated, no prediction or refinement pass, no reference TF, not pending
+  CHECK(slurp(out).find(",false,false,,,,,,false\n") != std::string::npos);
   std::filesystem::remove(out);
 }

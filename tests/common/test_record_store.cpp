@@ -79,6 +79,8 @@ MetricRecord populated() {
   r.predicted_ms = 13.5;
   r.refine_pass = 2;
   r.refine_passes = 9;
+  r.tf_fingerprint = "0123456789abcdef";
+  r.reference_tf = "0123456789abcdef";
   return r;
 }
 
@@ -256,12 +258,15 @@ TEST_CASE("CSV columns cover every field once", "[common.record]") {
   // v1's columns end with time_ms_max; parameters added since follow it.
   const auto v1_end = std::find(columns.begin(), columns.end(), "time_ms_max");
   REQUIRE(v1_end != columns.end());
-  // Then the parameters added since, then predicted_ms, refine_pass, refine_passes (the last fields added).
-  CHECK(std::all_of(v1_end + 1, columns.end() - 3, [](const std::string& c) { return c.rfind("params.", 0) == 0; }));
-  CHECK(columns.end()[-4] == "params.preintegrated");
-  CHECK(columns.end()[-3] == "predicted_ms");
-  CHECK(columns.end()[-2] == "refine_pass");
-  CHECK(columns.back() == "refine_passes");
+  // Then the parameters added since, predicted_ms, refine_pass(es), then the reference TF fields (the last added).
+  CHECK(std::all_of(v1_end + 1, columns.end() - 6, [](const std::string& c) { return c.rfind("params.", 0) == 0; }));
+  CHECK(columns.end()[-7] == "params.preintegrated");
+  CHECK(columns.end()[-6] == "predicted_ms");
+  CHECK(columns.end()[-5] == "refine_pass");
+  CHECK(columns.end()[-4] == "refine_passes");
+  CHECK(columns.end()[-3] == "tf_fingerprint");
+  CHECK(columns.end()[-2] == "reference_tf");
+  CHECK(columns.back() == "reference_pending");
   // One column per leaf of the JSON, less the constant clock; the notes are one cell.
   json flat = to_json(populated());
   flat.erase("clock");
