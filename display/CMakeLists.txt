@@ -10,7 +10,8 @@ add_library(voltune_display STATIC
   frame_record.cpp
   util_sampler.cpp
   gpu_clock.cpp
-  reference.cpp)
+  reference.cpp
+  background_reference.cpp)
 target_include_directories(voltune_display PUBLIC "${PROJECT_SOURCE_DIR}")
 target_link_libraries(voltune_display PUBLIC voltune_gpu voltune_common voltune_shaders ${CMAKE_DL_LIBS}
                       PRIVATE voltune_warnings)

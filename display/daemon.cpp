@@ -4,7 +4,9 @@
 #include <sys/syscall.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <future>
 #include <random>
@@ -261,7 +263,10 @@ int DisplayDaemon::serve() {
                                {static_cast<void*>(records_monitor_->events()), 0, ZMQ_POLLIN, 0},
                                {static_cast<void*>(events_monitor_->events()), 0, ZMQ_POLLIN, 0}};
     try {
-      zmq::poll(items, 4, std::chrono::milliseconds(std::max<long>(1, std::min<long>(100, heartbeat.count() / 4))));
+      // With a background reference to render, the loop only looks for
+      // what came in: a band goes where nothing waits (below).
+      const long wait_ms = background_ ? 0 : std::max<long>(1, std::min<long>(100, heartbeat.count() / 4));
+      zmq::poll(items, 4, std::chrono::milliseconds(wait_ms));
     } catch (const zmq::error_t& e) {
       if (e.num() == EINTR) continue;  // SIGTERM or SIGINT: the loop condition ends it
       throw;
@@ -283,6 +288,12 @@ int DisplayDaemon::serve() {
         pending_frame_.reset();
         render_frame(frame);
       }
+    }
+    // Between frames only (a frame renders inside handle_event), and only
+    // when no message waits: a frame asked now is not held up by a band.
+    if (background_ && !pending_frame_ && (items[0].revents & ZMQ_POLLIN) == 0 &&
+        (items[1].revents & ZMQ_POLLIN) == 0) {
+      render_background_band();
     }
   }
   log_line(node_id_, quit_ ? "quit" : g_stop != 0 ? "stopped by signal" : "exiting");
@@ -338,7 +349,11 @@ bool DisplayDaemon::handle_event(const std::string& topic, const std::string& by
           if (!of_my_session(m.head_session, T::kType)) return true;
           switch (m.command) {
             case protocol::CommandKind::Quit: quit_ = true; break;
-            case protocol::CommandKind::Clear: references_ = ReferenceCache(options_.reference_cache); break;
+            case protocol::CommandKind::Clear:
+              references_ = ReferenceCache(options_.reference_cache);
+              followed_.reset();  // cleared: no reference follows a TF edit until the next capture
+              background_.reset();
+              break;
             case protocol::CommandKind::CaptureReference: capture_reference(); break;
           }
         } else if constexpr (std::is_same_v<T, protocol::Overlay>) {
@@ -378,6 +393,8 @@ void DisplayDaemon::join_session(const std::string& head_session) {
   state_.reset();
   overlay_.reset();
   pending_frame_.reset();
+  followed_.reset();
+  background_.reset();
   last_frame_id_ = 0;
   heard_seq_ = 0;
   answered_frame_ = 0;
@@ -456,6 +473,7 @@ void DisplayDaemon::apply_state(const protocol::State& state) {
     caster_->set_transfer_function(state.transfer_function);
   }
   state_ = state;
+  plan_background_reference();
 }
 
 std::string DisplayDaemon::reference_key() const {
@@ -471,7 +489,56 @@ void DisplayDaemon::capture_reference() {
                                send_liveness();
                              }
                            });
-  if (!r) send_error("reference: " + r.error().message);
+  if (!r) {
+    send_error("reference: " + r.error().message);
+    return;
+  }
+  followed_ = FollowedView{state_->camera, state_->reference_params};
+  if (background_ && background_->key() == r->key) background_.reset();  // rendered at once instead
+}
+
+void DisplayDaemon::plan_background_reference() {
+  // Only the followed view: a moving camera would start references that are
+  // stale before they land (docs/metrics.md, "Quality after a TF edit").
+  const bool shows_followed = followed_ && state_ && volume_error_.empty() && !loaded_volume_.empty() &&
+                              followed_->camera.to_json() == state_->camera.to_json() &&
+                              followed_->reference_params == state_->reference_params;
+  if (!shows_followed) {
+    background_.reset();  // of a TF, volume or view no longer shown: the caster no longer holds its scene
+    return;
+  }
+  const std::string key = reference_key();
+  if (background_ && background_->key() == key) return;
+  background_.reset();  // one at a time: of an older TF, superseded
+  if (references_.find(key, view_)) return;
+  background_.emplace(key, tf_fingerprint_hex(state_->transfer_function), state_->camera, view_,
+                      state_->reference_params);
+  log_line(node_id_, "rendering the reference of transfer function '" + state_->transfer_function.name + "' (" +
+                         tf_fingerprint_hex(state_->transfer_function) + ") in the background, between frames");
+}
+
+void DisplayDaemon::render_background_band() {
+  // A band takes about as long as the last frame (at least 5 ms, at most
+  // 100 ms): it delays a frame asked meanwhile by that much at most.
+  const double target_ms = std::clamp(last_frame_ms_, 5.0, 100.0);
+  Status s = ok_status();
+  try {
+    s = background_->render_band(*caster_, target_ms);
+  } catch (const std::exception& e) {  // a device error: no reference, the head hears why
+    s = make_error(e.what());
+  }
+  if (!s) {
+    send_error("background reference: " + s.error().message);
+    background_.reset();
+    return;
+  }
+  if (!background_->done()) return;
+  const std::uint32_t bands = background_->bands();
+  Reference r = std::move(*background_).finish();
+  background_.reset();
+  log_line(node_id_, "background reference " + r.key + " landed: " + std::to_string(bands) + " bands, " +
+                         std::to_string(static_cast<long>(std::lround(r.render_ms))) + " ms of rendering");
+  references_.put(r);
 }
 
 void DisplayDaemon::fail_frame(const protocol::Frame& frame, const std::string& why) {
@@ -536,6 +603,7 @@ void DisplayDaemon::render_frame(const protocol::Frame& frame) {
     fail_frame(frame, result.error().message);
     return;
   }
+  last_frame_ms_ = result->timings.frame_ms;
   // The plot goes over what is shown (after edge blending) and over the tile
   // sent back, never into the image the quality metrics compare.
   const auto overlay_start = Clock::now();
@@ -568,15 +636,26 @@ void DisplayDaemon::render_frame(const protocol::Frame& frame) {
   }
   record.breakdown.present_ms = present_ms + overlay_ms;  // drawing the plot counts as presenting
   record.frame_ms += present_ms + overlay_ms;
+  record.tf_fingerprint = tf_fingerprint_hex(state_->transfer_function);
   const std::string key = reference_key();
   if (auto ref = references_.find(key, view_)) {
-    const auto q_start = Clock::now();
-    if (auto q = compare_images(result->image, ref->image)) {
-      set_quality(record, *q);
-      record.reference = "cache:" + key;
-      record.reference_ms = ref->render_ms;
+    // The key covers the TF; the check makes "never against another TF's
+    // reference" hold even for a key collision or a mislabelled disk entry.
+    if (ref->tf == record.tf_fingerprint) {
+      const auto q_start = Clock::now();
+      if (auto q = compare_images(result->image, ref->image)) {
+        set_quality(record, *q);
+        record.reference = "cache:" + key;
+        record.reference_ms = ref->render_ms;
+        record.reference_tf = ref->tf;
+      }
+      record.breakdown.quality_ms = std::chrono::duration<double, std::milli>(Clock::now() - q_start).count();
+    } else {
+      log_limited("reference tf", "reference " + key + " was rendered with TF " + ref->tf + ", the frame's is " +
+                                      record.tf_fingerprint + ": no quality against it");
     }
-    record.breakdown.quality_ms = std::chrono::duration<double, std::milli>(Clock::now() - q_start).count();
+  } else {
+    record.reference_pending = background_ && background_->key() == key;
   }
   answers_.push_back(protocol::Record{node_id_, head_session_, frame.frame_id, record});
   send(answers_.back());

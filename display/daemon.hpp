@@ -26,6 +26,7 @@
 #include "common/log_limiter.hpp"
 #include "common/protocol.hpp"
 #include "common/wall_config.hpp"
+#include "display/background_reference.hpp"
 #include "display/connection_monitor.hpp"
 #include "display/gpu_context.hpp"
 #include "display/join_watch.hpp"
@@ -86,6 +87,12 @@ class DisplayDaemon {
   void resend_answers(const protocol::Frame& frame);
   void capture_reference();
   std::string reference_key() const;
+  // After a state: starts the background reference of the followed view
+  // when the state shows it (same camera and reference params) with a TF
+  // whose reference is not cached; drops one of a TF no longer shown.
+  void plan_background_reference();
+  // One band of the background reference, between frames; stores it when done.
+  void render_background_band();
   // Waits for `work` while sending heartbeats every heartbeat period; a stop
   // signal or the end of exit_with ends the process at once (the worker
   // cannot be interrupted, and nothing it does must be waited for).
@@ -123,6 +130,15 @@ class DisplayDaemon {
   std::string head_session_;
   std::uint64_t last_frame_id_ = 0;
   std::optional<protocol::Frame> pending_frame_;  // waiting for its state
+  // The view of the last reference captured: when the TF changes while the
+  // state shows that view, the new TF's reference follows in the background.
+  struct FollowedView {
+    Camera camera;
+    RenderParams reference_params;
+  };
+  std::optional<FollowedView> followed_;
+  std::optional<BackgroundReference> background_;  // one at a time
+  double last_frame_ms_ = 0.0;  // how long a band may take (a band delays the next frame by that much at most)
   // What was sent for the last frame answered, to send again when the head
   // asks that frame again (its answer was lost on the way).
   std::uint64_t answered_frame_ = 0;

@@ -94,13 +94,34 @@ std::optional<Reference> ReferenceCache::find(const std::string& key, const Tile
   auto image = read_png(png.string());
   const auto parsed = read_json_file(meta.string());
   const nlohmann::json j = parsed ? *parsed : nlohmann::json();
+  // An entry without the TF it was rendered with predates that field: the
+  // records could not say which TF their quality is against, so it is
+  // rendered again, like a damaged one.
   if (!image || !j.is_object() || !j.contains("render_ms") || !j["render_ms"].is_number() ||
-      image->width != view.tile.width || image->height != view.tile.height) {
+      !j.contains("tf") || !j["tf"].is_string() || image->width != view.tile.width ||
+      image->height != view.tile.height) {
     return std::nullopt;  // a damaged entry is rendered again and overwritten
   }
-  Reference r{std::move(image).value(), j["render_ms"].get<double>(), key, true};
+  Reference r{std::move(image).value(), j["render_ms"].get<double>(), key, j["tf"].get<std::string>(), true};
   memory_[key] = r;
   return r;
+}
+
+void ReferenceCache::put(const Reference& reference) {
+  if (!disk_dir_.empty()) {
+    const std::filesystem::path png = std::filesystem::path(disk_dir_) / (reference.key + ".png");
+    const std::filesystem::path meta = std::filesystem::path(disk_dir_) / (reference.key + ".json");
+    std::error_code ec;
+    std::filesystem::create_directories(disk_dir_, ec);
+    if (write_png(png.string(), reference.image)) {
+      std::ofstream(meta) << nlohmann::json{{"render_ms", reference.render_ms}, {"key", reference.key}, {"tf", reference.tf}}
+                                 .dump()
+                          << "\n";
+    }
+  }
+  Reference stored = reference;
+  stored.from_cache = false;
+  memory_[reference.key] = std::move(stored);
 }
 
 Result<Reference> ReferenceCache::get(RayCaster& caster, const TransferFunction& tf, const Camera& camera,
@@ -115,17 +136,8 @@ Result<Reference> ReferenceCache::get(RayCaster& caster, const TransferFunction&
   if (!frame) return frame.error();
   Reference r{std::move(frame->image),
               std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count(), key,
-              false};
-  if (!disk_dir_.empty()) {
-    const std::filesystem::path png = std::filesystem::path(disk_dir_) / (key + ".png");
-    const std::filesystem::path meta = std::filesystem::path(disk_dir_) / (key + ".json");
-    std::error_code ec;
-    std::filesystem::create_directories(disk_dir_, ec);
-    if (write_png(png.string(), r.image)) {
-      std::ofstream(meta) << nlohmann::json{{"render_ms", r.render_ms}, {"key", key}}.dump() << "\n";
-    }
-  }
-  memory_[key] = r;
+              tf_fingerprint_hex(tf), false};
+  put(r);
   return r;
 }
 

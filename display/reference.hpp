@@ -23,6 +23,7 @@ struct Reference {
   ImageRGBA8 image;
   double render_ms = 0.0;  // time the reference render took (when it was rendered)
   std::string key;         // cache key (hex)
+  std::string tf;          // tf_fingerprint() of the TF it was rendered with (16 hex digits)
   bool from_cache = false;
 };
 
@@ -42,6 +43,10 @@ class ReferenceCache {
 
   // The cached reference under `key` (memory, then disk), without rendering.
   std::optional<Reference> find(const std::string& key, const TileView& view);
+
+  // Stores a reference rendered elsewhere (in the background, band by band)
+  // under its key, in memory and on disk as get() would.
+  void put(const Reference& reference);
 
   static std::string key_of(const RayCaster& caster, const TransferFunction& tf, const Camera& camera,
                             const TileView& view, const RenderParams& reference_params);

@@ -143,6 +143,7 @@ int run_render_command(const RenderCommandOptions& o) {
 
     const RecordContext context{"local", 0, o.volume, tf.name, camera, view, params};
     MetricRecord record = make_record(frame, (*gpu)->device.info(), context);
+    record.tf_fingerprint = tf_fingerprint_hex(tf);
     record.frames = static_cast<std::uint32_t>(frame_ms.size());
     record.frame_ms = median(frame_ms);
     record.frame_ms_min = *std::min_element(frame_ms.begin(), frame_ms.end());
@@ -175,6 +176,7 @@ int run_render_command(const RenderCommandOptions& o) {
       }));
       record.reference = "cache:" + ref.key;
       record.reference_ms = ref.render_ms;
+      record.reference_tf = ref.tf;
       reference = std::move(ref.image);
     }
     if (reference) {
