@@ -4,7 +4,7 @@
 # preview assembly, GUI scripts, the non-blocking wall link, the transfer-function
 # editor's model, the synthetic wall's simulated nodes), tested in tests/gui.
 add_library(voltune_gui_model STATIC camera_control.cpp bookmarks.cpp preview_canvas.cpp gui_script.cpp wall_link.cpp
-            tf_editor_model.cpp tf_latency.cpp synthetic_wall.cpp)
+            tf_editor_model.cpp tf_latency.cpp reference_landing.cpp synthetic_wall.cpp)
 target_include_directories(voltune_gui_model PUBLIC "${PROJECT_SOURCE_DIR}")
 target_link_libraries(voltune_gui_model PUBLIC voltune_head_wall voltune_head_pcp voltune_head_study voltune_common
                       PRIVATE voltune_warnings)

@@ -789,6 +789,7 @@ nlohmann::json GuiApp::final_stats(const GuiRenderer& renderer) const {
                    {"state_broadcasts", link_->stats().state_broadcasts},
                    {"input_events", link_->stats().input_events}, {"wall_ms_last", link_->stats().wall_ms}};
   stats["tf_edits"] = tf_latency_.stats(editor_.tf().name);
+  stats["reference_landings"] = link_->reference_landing().stats();
   stats["device"] = renderer.device_name();
   stats["window"] = {renderer.extent().width, renderer.extent().height};
   stats["validation_messages"] = renderer.validation_messages();

@@ -92,13 +92,20 @@ ParameterRequest parameter_panel(RenderParams& p, const WallLink& link) {
   if (const auto f = link.reference_frame()) {
     const std::size_t n = link.wall().nodes.size();
     const std::size_t ready = link.nodes_with_reference();
-    char overlay[64];
-    std::snprintf(overlay, sizeof(overlay), "quality: %zu/%zu nodes (ref. frame %llu)", ready, n,
-                  static_cast<unsigned long long>(*f));
+    const std::size_t pending = link.nodes_reference_pending();
+    char overlay[128];
+    if (pending > 0) {  // after a TF edit: the new TF's reference is on its way, not missing
+      std::snprintf(overlay, sizeof(overlay), "quality: %zu/%zu nodes, reference pending on %zu", ready, n, pending);
+    } else {
+      std::snprintf(overlay, sizeof(overlay), "quality: %zu/%zu nodes (ref. frame %llu)", ready, n,
+                    static_cast<unsigned long long>(*f));
+    }
     ImGui::ProgressBar(n > 0 ? static_cast<float>(ready) / static_cast<float>(n) : 0.0f, ImVec2(-1.0f, 0.0f), overlay);
     if (ImGui::IsItemHovered()) {
       ImGui::SetTooltip("Nodes whose latest record has PSNR / MS-SSIM against a reference. The nodes render\n"
-                        "the reference after the command; a new view or setting needs a new capture.");
+                        "the reference after the command; after a TF edit of the captured view they render\n"
+                        "the new TF's reference in the background (reference pending). A new view or\n"
+                        "setting needs a new capture.");
     }
   }
   return req;

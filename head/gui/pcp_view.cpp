@@ -281,6 +281,21 @@ double PcpView::draw(pcp::PcpModel& model, const PcpViewStyle& style, bool layer
     }
     dl->AddText(at(x, a.y_missing - text_h * 0.5f), dimtext, "NaN");
   }
+  // After a TF edit the quality of the newest lines is absent because the
+  // new TF's reference is still being rendered: said once, on the first
+  // quality axis's NaN band, so it does not read as quality lost for good.
+  if (const std::size_t pending = model.history().reference_pending_nodes(); pending > 0) {
+    for (const auto& a : axes_) {
+      if (a.id != pcp::AxisId::Psnr && a.id != pcp::AxisId::Mssim && a.id != pcp::AxisId::Ssim) continue;
+      std::snprintf(buf, sizeof(buf), "reference pending (%zu)", pending);
+      const ImVec2 ts = ImGui::CalcTextSize(buf);
+      const float lx = std::min(a.x + 4.0f, size.x - ts.x - 2.0f);
+      const float ly = a.y_missing - text_h * 0.5f;
+      dl->AddRectFilled(at(lx - 2.0f, ly), at(lx + ts.x + 2.0f, ly + text_h), IM_COL32(0, 0, 0, 170));
+      dl->AddText(at(lx, ly), IM_COL32(240, 200, 90, 255), buf);
+      break;
+    }
+  }
 
   // Interaction.
   const ImGuiIO& io = ImGui::GetIO();

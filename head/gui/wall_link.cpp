@@ -89,6 +89,7 @@ void WallLink::on_record(const MetricRecord& r) {
       v.psnr = r.psnr;
       v.refine_pass = r.refine_pass;
       v.refine_passes = r.refine_passes;
+      v.reference_pending = r.reference_pending;
       if (!r.device.empty()) v.device = r.device;
     }
   }
@@ -363,6 +364,7 @@ std::vector<std::uint64_t> WallLink::update(std::uint32_t preview_width) {
         continue;
       }
       model_.add(r);
+      landing_.plotted(r, stats_.last_frame_id);
       store(r);
       plot_frame_ = std::max(plot_frame_, r.frame_id);
       ++handed;
@@ -575,6 +577,14 @@ std::vector<MetricRecord> WallLink::records_of_frame(std::uint64_t frame_id) con
     }
   }
   return out;
+}
+
+std::size_t WallLink::nodes_reference_pending() const {
+  std::size_t n = 0;
+  for (const auto& store : records_) {
+    if (!store.empty() && store.back().reference_pending) ++n;
+  }
+  return n;
 }
 
 std::size_t WallLink::nodes_with_reference() const {

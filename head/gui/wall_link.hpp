@@ -29,6 +29,7 @@
 #include "common/result.hpp"
 #include "common/wall_config.hpp"
 #include "head/gui/preview_canvas.hpp"
+#include "head/gui/reference_landing.hpp"
 #include "head/pcp/model.hpp"
 #include "head/study/sweep_wall.hpp"
 #include "head/wall/run_control.hpp"
@@ -48,6 +49,7 @@ struct NodeView {
   bool slow = false;  // latest frame_ms over 1.5x the median of the live nodes (and 5 ms more)
   // Refinement at rest, of its latest record: pass refine_pass of refine_passes (empty: not refining).
   std::optional<std::uint64_t> refine_pass, refine_passes;
+  bool reference_pending = false;  // its latest record waits for the reference of its TF
 };
 
 // "Tune to budget" (issue 15.4): the offline tuner on the current view, run
@@ -164,6 +166,11 @@ class WallLink {
   // many nodes have reported quality metrics since.
   std::optional<std::uint64_t> reference_frame() const { return reference_frame_; }
   std::size_t nodes_with_reference() const;
+  // Nodes whose latest record waits for the reference of its TF (rendered in
+  // the background after a TF edit; docs/metrics.md).
+  std::size_t nodes_reference_pending() const;
+  // How quality came back on the plot after each TF edit, per node.
+  const ReferenceLanding& reference_landing() const { return landing_; }
   // Lost, rejoined, errors: the newest last.
   const std::deque<std::string>& events() const { return events_; }
 
@@ -223,6 +230,7 @@ class WallLink {
   std::vector<std::deque<MetricRecord>> records_;  // per node, oldest first
   std::vector<MetricRecord> held_;                 // received, not yet in the plot
   std::uint64_t plot_frame_ = 0;
+  ReferenceLanding landing_;
   std::chrono::steady_clock::time_point held_since_{};
 
   std::thread thread_;

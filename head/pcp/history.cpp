@@ -74,6 +74,7 @@ HistoryEntry make_entry(const MetricRecord& record, std::size_t node_index) {
   e.params = record.params;
   if (record.ert_rays) e.ert_rays = static_cast<double>(*record.ert_rays);
   e.tile_pixels = static_cast<std::uint64_t>(record.view.tile.width) * record.view.tile.height;
+  e.reference_pending = record.reference_pending;
   return e;
 }
 
@@ -163,6 +164,12 @@ std::size_t PcpHistory::size() const {
 std::span<const HistoryEntry> PcpHistory::node_entries(std::size_t node) const {
   if (node >= nodes_.size()) return {};
   return nodes_[node];
+}
+
+std::size_t PcpHistory::reference_pending_nodes() const {
+  return static_cast<std::size_t>(std::count_if(nodes_.begin(), nodes_.end(), [](const std::vector<HistoryEntry>& list) {
+    return !list.empty() && list.back().reference_pending;
+  }));
 }
 
 std::vector<PcpLine> PcpHistory::per_node_lines() const {

@@ -25,6 +25,9 @@ struct HistoryEntry {
   RenderParams params;
   double ert_rays = kMissing;     // for recomputing ert_percent over the wall
   std::uint64_t tile_pixels = 0;  // record.view.tile width * height; 0 = unknown
+  // Quality absent because the reference of this frame's TF is still being
+  // rendered (the record's reference_pending): the plot says so, not NaN.
+  bool reference_pending = false;
 };
 HistoryEntry make_entry(const MetricRecord& record, std::size_t node_index);
 
@@ -75,6 +78,8 @@ class PcpHistory {
   std::size_t size() const;  // entries over all nodes
   // Entries of one node, oldest first (empty for a node without any).
   std::span<const HistoryEntry> node_entries(std::size_t node) const;
+  // Nodes whose newest entry waits for its reference (reference_pending).
+  std::size_t reference_pending_nodes() const;
   std::size_t node_slots() const { return nodes_.size(); }
 
   // One line per entry, by frame id then node (so newer lines draw on top).

@@ -307,3 +307,23 @@ TEST_CASE("global lines: one per frame, the newest N frames", "[head.pcp]") {
   m.set_aggregation(Aggregation::PerNode);
   CHECK(m.lines().size() == 8);
 }
+
+TEST_CASE("nodes whose newest record waits for its reference are counted, older pending frames are not", "[head.pcp]") {
+  PcpModel m;
+  m.set_nodes({"a", "b", "c"});
+  CHECK(m.history().reference_pending_nodes() == 0);
+  for (const char* node : {"a", "b", "c"}) {
+    MetricRecord r = record(node, 1);
+    r.reference_pending = true;  // a TF edit: every node renders the new reference
+    m.add(r);
+  }
+  CHECK(m.history().reference_pending_nodes() == 3);
+  MetricRecord landed = record("a", 2);
+  landed.psnr = 40.0;  // a's reference landed
+  m.add(landed);
+  CHECK(m.history().reference_pending_nodes() == 2);
+  MetricRecord late = record("b", 0);  // an older frame arriving late does not change b's newest
+  m.add(late);
+  CHECK(m.history().reference_pending_nodes() == 2);
+  CHECK(m.history().node_entries(1).back().reference_pending);
+}
