@@ -28,6 +28,8 @@ class BackgroundReference {
   bool done() const { return next_row_ >= view_.tile.height; }
   std::uint32_t bands() const { return bands_; }
   double fraction_done() const;
+  // The whole reference's render time as the bands so far predict it (0 before the first).
+  double estimated_total_ms() const { return ms_per_row_ * view_.tile.height; }
 
   // Renders the next band with `caster` (its volume and TF must still be
   // this reference's scene), sized from the last band's time per row to take

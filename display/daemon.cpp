@@ -289,10 +289,13 @@ int DisplayDaemon::serve() {
         render_frame(frame);
       }
     }
-    // Between frames only (a frame renders inside handle_event), and only
-    // when no message waits: a frame asked now is not held up by a band.
-    if (background_ && !pending_frame_ && (items[0].revents & ZMQ_POLLIN) == 0 &&
-        (items[1].revents & ZMQ_POLLIN) == 0) {
+    // Between frames only (a frame renders inside handle_event): one band
+    // after every frame answered, so the reference lands even on the node
+    // the wall waits for (whose next request is always already there), and
+    // more while no message waits.
+    const bool idle = (items[0].revents & ZMQ_POLLIN) == 0 && (items[1].revents & ZMQ_POLLIN) == 0;
+    if (background_ && !pending_frame_ && (band_owed_ || idle)) {
+      band_owed_ = false;
       render_background_band();
     }
   }
@@ -518,9 +521,13 @@ void DisplayDaemon::plan_background_reference() {
 }
 
 void DisplayDaemon::render_background_band() {
-  // A band takes about as long as the last frame (at least 5 ms, at most
-  // 100 ms): it delays a frame asked meanwhile by that much at most.
-  const double target_ms = std::clamp(last_frame_ms_, 5.0, 100.0);
+  // A band takes about as long as the last frame, or a twentieth of the
+  // whole reference when that is longer (so it lands within about 20 frames
+  // even on the node the wall waits for); 5 to 250 ms. It delays a frame
+  // asked meanwhile by that much at most.
+  constexpr double kLandingFrames = 20.0;
+  const double target_ms =
+      std::clamp(std::max(last_frame_ms_, background_->estimated_total_ms() / kLandingFrames), 5.0, 250.0);
   Status s = ok_status();
   try {
     s = background_->render_band(*caster_, target_ms);
@@ -625,6 +632,7 @@ void DisplayDaemon::render_frame(const protocol::Frame& frame) {
   answers_ = {protocol::FrameDone{node_id_, head_session_, frame.frame_id, state_->state_seq,
                                   result->timings.frame_ms + present_ms + overlay_ms}};
   send(answers_.front());
+  band_owed_ = true;
 
   // After frame_done: the lock need not wait for quality metrics or images.
   const RecordContext context{node_id_, frame.frame_id, state_->volume, state_->transfer_function.name,

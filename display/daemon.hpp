@@ -139,6 +139,7 @@ class DisplayDaemon {
   std::optional<FollowedView> followed_;
   std::optional<BackgroundReference> background_;  // one at a time
   double last_frame_ms_ = 0.0;  // how long a band may take (a band delays the next frame by that much at most)
+  bool band_owed_ = false;      // a frame was answered since the last band
   // What was sent for the last frame answered, to send again when the head
   // asks that frame again (its answer was lost on the way).
   std::uint64_t answered_frame_ = 0;

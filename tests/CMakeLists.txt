@@ -101,6 +101,11 @@ set_tests_properties(gui.daemon-exit PROPERTIES TIMEOUT 200 LABELS "gui;wall")
 add_test(NAME gui.tf_editor COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/gui/tf_editor_test.sh"
          $<TARGET_FILE:voltune-head> $<TARGET_FILE:voltune-display> "${PROJECT_SOURCE_DIR}")
 set_tests_properties(gui.tf_editor PROPERTIES TIMEOUT 200 LABELS "gui;wall")
+# Quality after a TF edit: the new TF's reference rendered in the background,
+# "reference pending" until it lands, records naming their reference's TF.
+add_test(NAME gui.tf_reference COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/gui/tf_reference_test.sh"
+         $<TARGET_FILE:voltune-head> $<TARGET_FILE:voltune-display> "${PROJECT_SOURCE_DIR}")
+set_tests_properties(gui.tf_reference PROPERTIES TIMEOUT 280 LABELS "gui;wall")
 add_test(NAME gui.wall_plot COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/gui/wall_plot_test.sh"
          $<TARGET_FILE:voltune-head> $<TARGET_FILE:voltune-display> "${PROJECT_SOURCE_DIR}")
 set_tests_properties(gui.wall_plot PROPERTIES TIMEOUT 200 LABELS "gui;wall")
