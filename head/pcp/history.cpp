@@ -74,6 +74,7 @@ HistoryEntry make_entry(const MetricRecord& record, std::size_t node_index) {
   e.params = record.params;
   if (record.ert_rays) e.ert_rays = static_cast<double>(*record.ert_rays);
   e.tile_pixels = static_cast<std::uint64_t>(record.view.tile.width) * record.view.tile.height;
+  e.reference_pending = record.reference_pending;
   return e;
 }
 
@@ -183,6 +184,12 @@ std::span<const HistoryEntry> PcpHistory::node_entries(std::size_t node) const {
 std::span<const HistoryEntry> PcpHistory::refinement_entries(std::size_t node) const {
   if (node >= refine_.size()) return {};
   return refine_[node];
+}
+
+std::size_t PcpHistory::reference_pending_nodes() const {
+  return static_cast<std::size_t>(std::count_if(nodes_.begin(), nodes_.end(), [](const std::vector<HistoryEntry>& list) {
+    return !list.empty() && list.back().reference_pending;
+  }));
 }
 
 std::vector<PcpLine> PcpHistory::per_node_lines(bool with_refinement) const {
