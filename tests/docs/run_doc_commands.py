@@ -8,7 +8,8 @@ continues it); every other block says what it is (`json`, `text`, ...), and a
 block with no language at all is an error, so no command hides from the test.
 Commands run in order, from a copy of the repository's configs/, scripts/
 and docs/ with build/ and ../shared linked in (outputs stay in the copy),
-with the local walls' head ports moved to free ones. A comment on a command
+with the local walls' head ports moved to free ones (VOLTUNE_CONFIG_DIR
+points `--demo` at them too). A comment on a command
 may hold one directive, read by people and by this test:
 
     [ci: exit 0|3]          the exit codes the doc promises (default 0)
@@ -266,8 +267,10 @@ def main():
     main_dir = make_sandbox(a.source, a.build, work)
     env = dict(os.environ)
     env.pop("DISPLAY", None)
+    # VOLTUNE_CONFIG_DIR: `--demo` reads the copy's local wall (free ports),
+    # not the source tree's the binary was built from.
     env.update(XDG_RUNTIME_DIR=os.path.join(work, "run"), XDG_CACHE_HOME=os.path.join(work, "cache"),
-               VOLTUNE_BUILD_DIR=os.path.abspath(a.build))
+               VOLTUNE_BUILD_DIR=os.path.abspath(a.build), VOLTUNE_CONFIG_DIR=os.path.join(main_dir, "configs"))
     os.makedirs(env["XDG_RUNTIME_DIR"], mode=0o700)
     started, failed, ran = [], [], 0
     try:
