@@ -9,8 +9,8 @@ trap 'rm -rf "$tmp"' EXIT
 fail() { echo "FAIL: $*" >&2; exit 1; }
 
 # --help documents the flags.
-"$bin" export-volume --help | grep -q -- "--out" || fail "export-volume --help does not mention --out"
-"$bin" compare --help | grep -q -- "--json" || fail "compare --help does not mention --json"
+grep -q -- "--out" <<< "$("$bin" export-volume --help)" || fail "export-volume --help does not mention --out"
+grep -q -- "--json" <<< "$("$bin" compare --help)" || fail "compare --help does not mention --json"
 
 # export-volume: raw bytes and a sidecar the raw loader reads.
 "$bin" export-volume --volume ml:32 --out "$tmp/vol/ml32.raw" >"$tmp/export.txt"

@@ -8,7 +8,7 @@ tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 fail() { echo "FAIL: $*" >&2; exit 1; }
 
-"$bin" export-tf --help | grep -q -- "--range" || fail "export-tf --help does not mention --range"
+grep -q -- "--range" <<< "$("$bin" export-tf --help)" || fail "export-tf --help does not mention --range"
 
 # A voltune preset as a ParaView preset over a data range.
 "$bin" export-tf --tf ct-bone --out "$tmp/out/ct-bone.json" --range=-1000,3000 >"$tmp/export.txt"

@@ -19,7 +19,7 @@ echo '[{"frame": 0, "params": {"sampleDist": 1.0, "imageFactor": 2}}]' >"$work/s
 daemons() {  # pids of voltune-display processes of this test's folder
   local p
   for p in /proc/[0-9]*; do
-    tr '\0' ' ' 2>/dev/null <"$p/cmdline" | grep -q "voltune-display serve .*$work" && echo "${p#/proc/}"
+    grep -q "voltune-display serve .*$work" <<< "$(tr '\0' ' ' 2>/dev/null <"$p/cmdline")" && echo "${p#/proc/}"
   done
   return 0
 }
@@ -41,7 +41,7 @@ for _ in $(seq 900); do
 done
 victim=""
 for p in $(daemons); do
-  tr '\0' '\n' <"/proc/$p/cmdline" | grep -qx centre && victim=$p
+  grep -qx centre <<< "$(tr '\0' '\n' <"/proc/$p/cmdline")" && victim=$p
 done
 if [ -z "$victim" ]; then
   fail "a: no daemon of node 'centre' running (did the GUI start?)"

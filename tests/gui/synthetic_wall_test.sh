@@ -23,7 +23,7 @@ check_bad() {
   rc=$?
   set -e
   if [ $rc -ne 2 ]; then echo "gui.synthetic: FAIL: '$*' exited $rc, not 2: $out" >&2; exit 1; fi
-  echo "$out" | grep -q -- "$want" || { echo "gui.synthetic: FAIL: '$*' does not name $want: $out" >&2; exit 1; }
+  grep -q -- "$want" <<< "$out" || { echo "gui.synthetic: FAIL: '$*' does not name $want: $out" >&2; exit 1; }
 }
 check_bad --synthetic --synthetic 0
 check_bad --synthetic-slow --synthetic 5 --synthetic-slow 6

@@ -103,7 +103,7 @@ expect2() {
   rc=$?
   set -e
   [ $rc -eq 2 ] || fail "exit $rc (expected 2) for: $*: $out"
-  echo "$out" | grep -q -- "$want" || fail "'$want' not in: $out"
+  grep -q -- "$want" <<< "$out" || fail "'$want' not in: $out"
 }
 expect2 '--sample-dist: STEP must be > 0' sweep --wall "$work/wall.json" --views "$work/views.json" \
   --sample-dist 1:2:0 --image-factor 1 --out "$work/bad"

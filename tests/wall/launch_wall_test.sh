@@ -361,7 +361,7 @@ remote 90 "$odd/wall.json" start -- "${bound[@]}" --insecure --reference-cache "
 [ "$(grep -c ': up (pid ' <<<"$out")" = 2 ] || fail "start over ssh should bring both up"
 [ "$(daemons_of "$odd/wall.json" | wc -l)" = 2 ] || fail "expected 2 daemons of $odd/wall.json"
 for p in $(daemons_of "$odd/wall.json"); do
-  tr '\0' '\n' <"/proc/$p/cmdline" | grep -qxF "$odd/cache 'c'" || fail "pid $p did not get the serve flag intact"
+  grep -qxF "$odd/cache 'c'" <<< "$(tr '\0' '\n' <"/proc/$p/cmdline")" || fail "pid $p did not get the serve flag intact"
 done
 [ -f "$odd/run \$x/left.pid" ] || fail "no pid file in the awkward run folder"
 remote 30 "$odd/wall.json" status

@@ -85,7 +85,7 @@ for i in 0 1; do
 done
 mkns "$ns_lo"
 for i in 0 1; do
-  ip -n "${ns_nodes[$i]}" route get "$head_addr" 2>/dev/null | grep -q " dev eth0 " \
+  grep -q " dev eth0 " <<< "$(ip -n "${ns_nodes[$i]}" route get "$head_addr" 2>/dev/null)" \
     || { echo "FAIL: ${ns_nodes[$i]} has no route to $head_addr over its veth"; exit 1; }
 done
 
@@ -196,7 +196,8 @@ case_netns_curve() {
   for i in 0 1; do
     ns=${ns_nodes[$i]}
     # Nothing but the bridge subnet: traffic to the head can only cross the veth.
-    if ip -n "$ns" route show | grep -qv "^$subnet.0/24 "; then
+    routes=$(ip -n "$ns" route show)
+    if [ -n "$routes" ] && grep -qv "^$subnet.0/24 " <<< "$routes"; then
       fail "$ns has routes beyond $subnet.0/24: $(ip -n "$ns" route show | tr '\n' ';')"
     fi
     before[i]=$(veth_bytes "$ns")
