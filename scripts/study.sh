@@ -149,7 +149,9 @@ PYEOF
     $py - "$views" "$out/$scene-tune-all/tune.json" <<'PYEOF' > "$out/$scene-images/commands"
 import json, os, shlex, sys
 v = json.load(open(sys.argv[1]))
-volume = os.path.abspath(v["volume"]) if os.path.exists(v["volume"]) else v["volume"]  # renders run elsewhere
+# A views file names its volume relative to itself; the renders run in another folder.
+beside = os.path.join(os.path.dirname(os.path.abspath(sys.argv[1])), v["volume"])
+volume = os.path.abspath(beside) if os.path.exists(beside) else v["volume"]
 c = json.load(open(sys.argv[2]))["choice"]
 flags = [f"--no-{k}" for k in ("ert", "ess", "adaptive", "shading") if not c[k]]
 for view in v["views"]:
