@@ -48,7 +48,6 @@ std::string where(const CLI::App& app) {
 std::vector<std::string> cli_suggestions(const CLI::App& app, int argc, const char* const* argv) {
   std::vector<std::string> lines;
   const CLI::App* at = &app;
-  bool saw_positional = false;
   for (int i = 1; i < argc; ++i) {
     std::string word = argv[i];
     if (word == "--") break;
@@ -65,14 +64,13 @@ std::vector<std::string> cli_suggestions(const CLI::App& app, int argc, const ch
       at = sub;
       continue;
     }
-    // The first bare word where a subcommand could stand (values of flags
-    // are bare words too, so only before any flag's value is guessed at).
-    if (!saw_positional && at == &app && i == 1) {
+    // Only the first word can be a mistyped subcommand: later bare words
+    // are values of flags.
+    if (i == 1) {
       if (const auto near = nearest_name(word, subcommand_names(*at))) {
         lines.push_back("'" + word + "' is not a command of " + where(*at) + "; did you mean '" + *near + "'?");
       }
     }
-    saw_positional = true;
   }
   return lines;
 }

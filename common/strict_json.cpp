@@ -262,10 +262,11 @@ std::string unknown_key_message(std::string_view key, std::span<const std::strin
   const std::vector<std::string> names(known.begin(), known.end());
   std::string list;
   for (const auto& k : names) list += (list.empty() ? "" : ", ") + k;
-  std::string hint;
-  if (const auto near = nearest_name(key, names)) hint = "did you mean '" + *near + "'? ";
-  if (names.empty() || names.size() > 24) return hint.empty() ? "unknown key" : "unknown key (" + hint.substr(0, hint.size() - 1) + ")";
-  return "unknown key (" + hint + "known: " + list + ")";
+  std::vector<std::string> parts;
+  if (const auto near = nearest_name(key, names)) parts.push_back("did you mean '" + *near + "'?");
+  if (!names.empty() && names.size() <= 24) parts.push_back("known: " + list);  // a long list helps nobody
+  if (parts.empty()) return "unknown key";
+  return "unknown key (" + (parts.size() == 2 ? parts[0] + " " + parts[1] : parts[0]) + ")";
 }
 
 Status check_known_keys(const json& j, std::initializer_list<std::string_view> allowed, const std::string& what) {
